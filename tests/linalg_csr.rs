@@ -71,6 +71,42 @@ fn from_rows_is_independent_of_thread_count() {
     assert_eq!(one, two);
 }
 
+/// Rows are built in waves appended to reused arrays: a dirty storage matrix
+/// (other shape, other contents) must not leak into the result, and an
+/// error in a row of a later wave must still be reported with its row.
+#[test]
+fn from_rows_in_reuses_storage_without_changing_the_result() {
+    let (n, per_row) = (20_000, 7);
+    let mut g = Lcg::new(3);
+    let entries: Vec<Vec<(u32, f64)>> = (0..n)
+        .map(|_| {
+            (0..per_row)
+                .map(|_| ((g.next_f64() * n as f64) as u32, g.symmetric()))
+                .collect()
+        })
+        .collect();
+    let row = |_: &mut (), i: usize, c: &mut Vec<u32>, v: &mut Vec<f64>| {
+        for &(j, x) in &entries[i] {
+            c.push(j);
+            v.push(x);
+        }
+        i as u64
+    };
+    let (fresh, out) = CsrMatrix::from_rows_with_output(n, n, || (), row).expect("fresh");
+    let dirty = random(30_000, 500, 12, 9);
+    let (reused, out2) = CsrMatrix::from_rows_in(dirty, n, n, || (), row).expect("reused");
+    reused.validate().expect("valid");
+    assert_eq!(fresh, reused);
+    assert_eq!(out, (0..n as u64).collect::<Vec<_>>());
+    assert_eq!(out, out2);
+    let bad = CsrMatrix::from_rows_in(fresh, n, n, || (), |_, i, c, v| {
+        c.push(if i == n - 3 { n as u32 } else { i as u32 });
+        v.push(1.0);
+    });
+    let msg = bad.expect_err("column out of range").to_string();
+    assert!(msg.contains(&format!("row {}", n - 3)), "{msg}");
+}
+
 #[test]
 fn matvec_residual_transpose_matmul_match_dense() {
     let a = random(300, 250, 7, 2);

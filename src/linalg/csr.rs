@@ -13,6 +13,11 @@ use super::LinalgError;
 /// next to the work, small enough that 2 threads still balance on N = 2k.
 pub(crate) const ROW_BLOCK: usize = 1024;
 
+/// Blocks per thread in one wave of [`CsrMatrix::from_rows_in`]: enough for
+/// rayon to balance uneven rows, few enough that a wave is a small part of
+/// the matrix.
+const WAVE_BLOCKS_PER_THREAD: usize = 4;
+
 /// Square-ish sparse matrix in CSR form. Invariants (checked by
 /// [`CsrMatrix::validate`], kept by every constructor here): `row_ptr` has
 /// `n_rows + 1` non-decreasing entries starting at 0, columns in a row are
@@ -81,69 +86,100 @@ impl CsrMatrix {
         I: Fn() -> S + Sync,
         F: Fn(&mut S, usize, &mut Vec<u32>, &mut Vec<f64>) -> T + Sync,
     {
+        Self::from_rows_in(Self::zeros(0, 0), n_rows, n_cols, init, row)
+    }
+
+    /// [`CsrMatrix::from_rows_with_output`] writing into the arrays of
+    /// `storage` (its contents are discarded, its capacity reused): a time
+    /// loop hands back the previous step's matrix, so the largest arrays of
+    /// the step are neither freed nor allocated again.
+    ///
+    /// Rows are built in waves of a few blocks per thread and each wave is
+    /// appended before the next starts, so besides the result only one
+    /// wave's rows exist at a time. (Joining all blocks at the end held the
+    /// matrix twice, the step's memory peak.)
+    pub fn from_rows_in<S, T, I, F>(
+        storage: CsrMatrix,
+        n_rows: usize,
+        n_cols: usize,
+        init: I,
+        row: F,
+    ) -> Result<(Self, Vec<T>), LinalgError>
+    where
+        T: Send,
+        I: Fn() -> S + Sync,
+        F: Fn(&mut S, usize, &mut Vec<u32>, &mut Vec<f64>) -> T + Sync,
+    {
         if n_cols > u32::MAX as usize {
             return Err(LinalgError::TooLarge(n_cols));
         }
-        let n_blocks = n_rows.div_ceil(ROW_BLOCK);
-        let blocks: Vec<Result<Block<T>, LinalgError>> = (0..n_blocks)
-            .into_par_iter()
-            .map_init(
-                || (init(), Vec::<(u32, f64)>::new()),
-                |(state, pairs), b| {
-                    let lo = b * ROW_BLOCK;
-                    let hi = (lo + ROW_BLOCK).min(n_rows);
-                    let mut blk = Block {
-                        lens: Vec::with_capacity(hi - lo),
-                        cols: Vec::new(),
-                        vals: Vec::new(),
-                        out: Vec::with_capacity(hi - lo),
-                    };
-                    let (mut c, mut v) = (Vec::new(), Vec::new());
-                    for i in lo..hi {
-                        c.clear();
-                        v.clear();
-                        blk.out.push(row(state, i, &mut c, &mut v));
-                        if c.len() != v.len() {
-                            return Err(LinalgError::Build(format!(
-                                "row {i}: {} columns but {} values",
-                                c.len(),
-                                v.len()
-                            )));
-                        }
-                        let before = blk.cols.len();
-                        push_sorted_row(&c, &v, pairs, &mut blk.cols, &mut blk.vals);
-                        if let Some(&last) = blk.cols.last() {
-                            if blk.cols.len() > before && last as usize >= n_cols {
-                                return Err(LinalgError::Build(format!(
-                                    "row {i}: column {last} out of range (n_cols = {n_cols})"
-                                )));
-                            }
-                        }
-                        blk.lens.push(blk.cols.len() - before);
-                    }
-                    Ok(blk)
-                },
-            )
-            .collect();
-        let mut row_ptr = Vec::with_capacity(n_rows + 1);
+        let CsrMatrix {
+            mut row_ptr,
+            mut col_idx,
+            mut values,
+            ..
+        } = storage;
+        row_ptr.clear();
+        col_idx.clear();
+        values.clear();
+        row_ptr.reserve(n_rows + 1);
         row_ptr.push(0);
-        let mut nnz = 0;
-        let mut parts = Vec::with_capacity(blocks.len());
-        for b in blocks {
-            let b = b?;
-            for l in &b.lens {
-                nnz += l;
-                row_ptr.push(nnz);
-            }
-            parts.push(b);
-        }
-        let mut col_idx = Vec::with_capacity(nnz);
-        let mut values = Vec::with_capacity(nnz);
         let mut out = Vec::with_capacity(n_rows);
-        for b in parts {
-            col_idx.extend_from_slice(&b.cols);
-            values.extend_from_slice(&b.vals);
-            out.extend(b.out);
+        let n_blocks = n_rows.div_ceil(ROW_BLOCK);
+        let wave = WAVE_BLOCKS_PER_THREAD * rayon::current_num_threads();
+        let build_block = |(state, pairs): &mut (S, Vec<(u32, f64)>), b: usize| {
+            let lo = b * ROW_BLOCK;
+            let hi = (lo + ROW_BLOCK).min(n_rows);
+            let mut blk = Block {
+                lens: Vec::with_capacity(hi - lo),
+                cols: Vec::new(),
+                vals: Vec::new(),
+                out: Vec::with_capacity(hi - lo),
+            };
+            let (mut c, mut v) = (Vec::new(), Vec::new());
+            for i in lo..hi {
+                c.clear();
+                v.clear();
+                blk.out.push(row(state, i, &mut c, &mut v));
+                if c.len() != v.len() {
+                    return Err(LinalgError::Build(format!(
+                        "row {i}: {} columns but {} values",
+                        c.len(),
+                        v.len()
+                    )));
+                }
+                let before = blk.cols.len();
+                push_sorted_row(&c, &v, pairs, &mut blk.cols, &mut blk.vals);
+                if let Some(&last) = blk.cols.last() {
+                    if blk.cols.len() > before && last as usize >= n_cols {
+                        return Err(LinalgError::Build(format!(
+                            "row {i}: column {last} out of range (n_cols = {n_cols})"
+                        )));
+                    }
+                }
+                blk.lens.push(blk.cols.len() - before);
+            }
+            Ok(blk)
+        };
+        let mut first = 0;
+        while first < n_blocks {
+            let last = (first + wave).min(n_blocks);
+            let blocks: Vec<Result<Block<T>, LinalgError>> = (first..last)
+                .into_par_iter()
+                .map_init(|| (init(), Vec::<(u32, f64)>::new()), build_block)
+                .collect();
+            for b in blocks {
+                let b = b?;
+                let mut nnz = col_idx.len();
+                for l in &b.lens {
+                    nnz += l;
+                    row_ptr.push(nnz);
+                }
+                col_idx.extend_from_slice(&b.cols);
+                values.extend_from_slice(&b.vals);
+                out.extend(b.out);
+            }
+            first = last;
         }
         Ok((
             Self {
@@ -326,11 +362,23 @@ impl CsrMatrix {
     #[inline]
     pub fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
         let (c, v) = self.row(i);
-        let mut s = 0.0;
-        for (&j, &a) in c.iter().zip(v) {
-            s += a * x[j as usize];
+        // Four independent partial sums: one running sum makes every
+        // multiply-add wait for the previous add (a 4-cycle latency chain),
+        // which was the whole cost of the PPE mat-vec (rows of 10–30
+        // entries). The summation order is fixed per row, so results stay
+        // identical across thread counts.
+        let mut s = [0.0; 4];
+        let (c4, c_rest) = c.split_at(c.len() - c.len() % 4);
+        let (v4, v_rest) = v.split_at(c4.len());
+        for (cj, va) in c4.chunks_exact(4).zip(v4.chunks_exact(4)) {
+            for k in 0..4 {
+                s[k] += va[k] * x[cj[k] as usize];
+            }
         }
-        s
+        for (&j, &a) in c_rest.iter().zip(v_rest) {
+            s[0] += a * x[j as usize];
+        }
+        (s[0] + s[1]) + (s[2] + s[3])
     }
 
     /// The diagonal (0 where a row stores none).

@@ -68,10 +68,13 @@ impl PpeSolver {
     /// [`AmgPreconditioner::release_fine_matrix`]): call before building the
     /// next matrix, which [`solve_owned`](Self::solve_owned) then installs.
     /// A later [`solve`](Self::solve) with a borrowed matrix installs it too.
-    pub fn release_matrix(&mut self) {
-        if let Some(h) = self.amg.as_mut() {
-            h.release_fine_matrix();
-        }
+    /// Returns the released matrix (an empty one when none was kept), whose
+    /// arrays the next matrix reuses ([`CsrMatrix::from_rows_in`]).
+    pub fn release_matrix(&mut self) -> CsrMatrix {
+        self.amg
+            .as_mut()
+            .and_then(|h| h.release_fine_matrix())
+            .unwrap_or_else(|| CsrMatrix::zeros(0, 0))
     }
 
     /// Solves A x = b; `x` is the warm start (last step's pressure) on entry.

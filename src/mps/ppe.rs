@@ -68,8 +68,10 @@ pub struct DensitySample {
 /// radii: the number density (and the [`VelocityTerm`] of `velocity`) at
 /// the number-density radius, and the PPE rows, scaled as `−∇²`, at the
 /// Laplacian radius. Rows are complete (no free-surface treatment yet):
-/// pass them to [`apply_surface`].
+/// pass them to [`apply_surface`]. `storage` is a matrix whose arrays are
+/// reused for the result (the previous step's, or [`CsrMatrix::zeros`]).
 pub fn density_and_rows<const D: usize>(
+    storage: CsrMatrix,
     nb: &Neighborhood<D>,
     params: &MpsParams<D>,
     velocity: &[Vector<D>],
@@ -84,7 +86,8 @@ pub fn density_and_rows<const D: usize>(
     let self_mirror = params.ppe_self_mirror;
     let compress = params.compressibility * params.density / (dt * dt);
     let div_scale = D as f64 / params.kn.n0;
-    CsrMatrix::from_rows_with_output(
+    CsrMatrix::from_rows_in(
+        storage,
         n,
         n,
         || (),

@@ -35,9 +35,10 @@ impl PressureSolver {
     }
 
     /// Frees the solver's copy of the last step's matrix before the next is
-    /// built, so that one PPE matrix is alive at a time.
-    pub fn release_matrix(&mut self) {
-        self.inner.release_matrix();
+    /// built, so that one PPE matrix is alive at a time, and returns it for
+    /// its arrays to be reused.
+    pub fn release_matrix(&mut self) -> CsrMatrix {
+        self.inner.release_matrix()
     }
 
     /// Solves `A p = b`, `p` holding the warm start on entry. Takes the

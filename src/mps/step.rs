@@ -179,9 +179,10 @@ pub fn advance_with<const D: usize>(
     };
     let (n0, count0) = (params.kn.n0, params.kn.count0 as f64);
     let term = ppe::VelocityTerm::of(params.source);
-    solver.release_matrix();
-    let (mut a, samples) = ppe::density_and_rows(&nb, params, &state.particles.velocity, term, dt)
-        .map_err(|e| StepFailure::Matrix(e.to_string()))?;
+    let storage = solver.release_matrix();
+    let (mut a, samples) =
+        ppe::density_and_rows(storage, &nb, params, &state.particles.velocity, term, dt)
+            .map_err(|e| StepFailure::Matrix(e.to_string()))?;
     let mut surface: Vec<bool> = samples
         .par_iter()
         .enumerate()

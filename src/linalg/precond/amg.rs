@@ -253,10 +253,11 @@ impl AmgPreconditioner {
     /// [`update_fine_matrix_owned`](Self::update_fine_matrix_owned): without
     /// it two PPE matrices are alive at once, the peak memory of the step.
     /// Until that update the hierarchy is not a valid preconditioner.
-    pub fn release_fine_matrix(&mut self) {
-        if let Some(l0) = self.levels.first_mut() {
-            l0.a = CsrMatrix::zeros(l0.a.n_rows, l0.a.n_cols);
-        }
+    /// Returns the released matrix, whose arrays the next one can reuse.
+    pub fn release_fine_matrix(&mut self) -> Option<CsrMatrix> {
+        let l0 = self.levels.first_mut()?;
+        let zero = CsrMatrix::zeros(l0.a.n_rows, l0.a.n_cols);
+        Some(std::mem::replace(&mut l0.a, zero))
     }
 
     /// The finest-level matrix the hierarchy holds, when it holds one (not
