@@ -94,12 +94,16 @@ pub fn bicgstab(
     }
     let tol = opts.rel_tol * bnorm;
     let m = a.n_cols;
-    // Vectors multiplied by A carry halo slots past n.
-    let mut xh = vec![0.0; m];
-    let mut phat = vec![0.0; m];
-    let mut shat = vec![0.0; m];
-    let (mut r, mut r0, mut p, mut v, mut s, mut t) = (
-        vec![0.0; n],
+    // Six vectors of the textbook's nine: s overwrites r (r is rebuilt from
+    // s), ŝ overwrites p̂ (x takes its α p̂ part as soon as α is known), and
+    // the residual reads x itself on one rank without halo columns (`xh` is
+    // then empty; with several ranks even a rank without ghosts must take
+    // part in every exchange). The PPE vectors are a noticeable part of a
+    // step's memory.
+    let serial = m == n && comm.size() == 1;
+    let mut xh = vec![0.0; if serial { 0 } else { m }];
+    let mut z = vec![0.0; m];
+    let (mut r, mut r0, mut p, mut v, mut t) = (
         vec![0.0; n],
         vec![0.0; n],
         vec![0.0; n],
@@ -137,23 +141,25 @@ pub fn bicgstab(
                 par_update(&mut p, |i, pi| *pi = r[i] + beta * (*pi - omega * v[i]));
             }
             rho_prev = rho;
-            pc.apply(&p, &mut phat[..n]);
-            comm.exchange_halo(&mut phat, n);
-            a.matvec(&phat, &mut v);
+            // z = p̂ = M⁻¹ p
+            pc.apply(&p, &mut z[..n]);
+            comm.exchange_halo(&mut z, n);
+            a.matvec(&z, &mut v);
             let r0v = super::reduce::dot(&r0, &v, comm);
             if r0v == 0.0 || !r0v.is_finite() {
                 break;
             }
             alpha = rho / r0v;
-            let [ss] = par_update_reduce::<1, _>(&mut s, comm, |i, si, acc| {
-                *si = r[i] - alpha * v[i];
+            // r becomes s = r − α v.
+            let [ss] = par_update_reduce::<1, _>(&mut r, comm, |i, si, acc| {
+                *si -= alpha * v[i];
                 acc[0] += *si * *si;
             });
             if !ss.is_finite() {
                 break;
             }
+            par_update(x, |i, xi| *xi += alpha * z[i]);
             if ss.sqrt() <= tol {
-                par_update(x, |i, xi| *xi += alpha * phat[i]);
                 rnorm = true_residual(a, b, x, &mut xh, &mut r, comm);
                 if rnorm <= tol {
                     break 'restart;
@@ -161,12 +167,13 @@ pub fn bicgstab(
                 // Recursive residual drifted from the true one: restart.
                 break;
             }
-            pc.apply(&s, &mut shat[..n]);
-            comm.exchange_halo(&mut shat, n);
-            a.matvec(&shat, &mut t);
+            // z = ŝ = M⁻¹ s
+            pc.apply(&r, &mut z[..n]);
+            comm.exchange_halo(&mut z, n);
+            a.matvec(&z, &mut t);
             let [ts, tt] = map_reduce::<2, _>(n, comm, |rg, acc| {
                 for i in rg {
-                    acc[0] += t[i] * s[i];
+                    acc[0] += t[i] * r[i];
                     acc[1] += t[i] * t[i];
                 }
             });
@@ -174,9 +181,9 @@ pub fn bicgstab(
             if omega == 0.0 || !omega.is_finite() {
                 break;
             }
-            par_update(x, |i, xi| *xi += alpha * phat[i] + omega * shat[i]);
+            par_update(x, |i, xi| *xi += omega * z[i]);
             let [rr, rho_next] = par_update_reduce::<2, _>(&mut r, comm, |i, ri, acc| {
-                *ri = s[i] - omega * t[i];
+                *ri -= omega * t[i];
                 acc[0] += *ri * *ri;
                 acc[1] += r0[i] * *ri;
             });
@@ -211,7 +218,8 @@ pub fn bicgstab(
     stats
 }
 
-/// r = b - A x (x copied into the halo-sized buffer first); returns ||r||.
+/// r = b - A x (x copied into the halo-sized buffer `xh` first, unless `xh`
+/// is empty: one rank, no halo columns); returns ||r||.
 fn true_residual(
     a: &CsrMatrix,
     b: &[f64],
@@ -221,8 +229,12 @@ fn true_residual(
     comm: &dyn Comm,
 ) -> f64 {
     let n = x.len();
-    xh[..n].copy_from_slice(x);
-    comm.exchange_halo(xh, n);
-    a.residual(b, xh, r);
+    if xh.is_empty() {
+        a.residual(b, x, r);
+    } else {
+        xh[..n].copy_from_slice(x);
+        comm.exchange_halo(xh, n);
+        a.residual(b, xh, r);
+    }
     norm2(r, comm)
 }
