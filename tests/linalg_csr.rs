@@ -99,10 +99,16 @@ fn from_rows_in_reuses_storage_without_changing_the_result() {
     assert_eq!(fresh, reused);
     assert_eq!(out, (0..n as u64).collect::<Vec<_>>());
     assert_eq!(out, out2);
-    let bad = CsrMatrix::from_rows_in(fresh, n, n, || (), |_, i, c, v| {
-        c.push(if i == n - 3 { n as u32 } else { i as u32 });
-        v.push(1.0);
-    });
+    let bad = CsrMatrix::from_rows_in(
+        fresh,
+        n,
+        n,
+        || (),
+        |_, i, c, v| {
+            c.push(if i == n - 3 { n as u32 } else { i as u32 });
+            v.push(1.0);
+        },
+    );
     let msg = bad.expect_err("column out of range").to_string();
     assert!(msg.contains(&format!("row {}", n - 3)), "{msg}");
 }
@@ -152,6 +158,26 @@ fn matvec_residual_transpose_matmul_match_dense() {
         }
     }
     assert!(b.matmul(&a).is_err());
+}
+
+/// The fused Galerkin product `R A P` against the dense triple product.
+#[test]
+fn galerkin_matches_the_dense_triple_product() {
+    let a = random(120, 120, 9, 5);
+    let p = random(120, 30, 3, 6);
+    let r = p.transpose();
+    let g = CsrMatrix::galerkin(&r, &a, &p).expect("product");
+    g.validate().expect("valid");
+    let (dr, da, dp, dg) = (dense(&r), dense(&a), dense(&p), dense(&g));
+    for row in 0..30 {
+        for k in 0..30 {
+            let want: f64 = (0..120)
+                .map(|i| dr[row][i] * (0..120).map(|j| da[i][j] * dp[j][k]).sum::<f64>())
+                .sum();
+            assert!((dg[row][k] - want).abs() < 1e-12, "({row}, {k})");
+        }
+    }
+    assert!(CsrMatrix::galerkin(&p, &a, &p).is_err());
 }
 
 #[test]

@@ -472,6 +472,54 @@ impl CsrMatrix {
             },
         )
     }
+
+    /// The Galerkin product `R A P`, one output row at a time straight from
+    /// the three factors (`Σ_i Σ_j r_Ii a_ij p_jK`). Forming `A P` first
+    /// and then `R (A P)` does fewer multiplications, but `A P` has as many
+    /// rows as `A` and more entries: it was the memory peak of the time step
+    /// at every AMG rebuild.
+    pub fn galerkin(r: &CsrMatrix, a: &CsrMatrix, p: &CsrMatrix) -> Result<Self, LinalgError> {
+        if r.n_cols != a.n_rows || a.n_cols != p.n_rows {
+            return Err(LinalgError::Dimension(format!(
+                "galerkin: {} x {} times {} x {} times {} x {}",
+                r.n_rows, r.n_cols, a.n_rows, a.n_cols, p.n_rows, p.n_cols
+            )));
+        }
+        let m = p.n_cols;
+        Self::from_rows_with(
+            r.n_rows,
+            m,
+            || (vec![usize::MAX; m], Vec::<f64>::new()),
+            |(pos, acc), row, cols, vals| {
+                // pos[k] = slot of column k in this row's output, or MAX.
+                acc.clear();
+                let (ri, rv) = r.row(row);
+                for (&i, &r_i) in ri.iter().zip(rv) {
+                    let (ai, av) = a.row(i as usize);
+                    for (&j, &a_ij) in ai.iter().zip(av) {
+                        let w = r_i * a_ij;
+                        let (pj, pv) = p.row(j as usize);
+                        for (&k, &p_jk) in pj.iter().zip(pv) {
+                            let slot = &mut pos[k as usize];
+                            if *slot == usize::MAX {
+                                *slot = cols.len();
+                                cols.push(k);
+                                acc.push(w * p_jk);
+                            } else {
+                                acc[*slot] += w * p_jk;
+                            }
+                        }
+                    }
+                }
+                cols.sort_unstable();
+                for &k in cols.iter() {
+                    let slot = &mut pos[k as usize];
+                    vals.push(acc[*slot]);
+                    *slot = usize::MAX;
+                }
+            },
+        )
+    }
 }
 
 /// Sorts one row by column, sums duplicates and appends it. Rows are short

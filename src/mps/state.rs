@@ -49,8 +49,6 @@ impl<const D: usize> State<D> {
     ) -> Self {
         markers.shrink_to_fit();
         let grid = CellGrid::new(domain.0, domain.1, cell);
-        let mut marker_grid = CellGrid::new(domain.0, domain.1, cell);
-        marker_grid.rebuild(&markers.position);
         let n = particles.len();
         let marker_spacing = markers
             .area
@@ -59,6 +57,12 @@ impl<const D: usize> State<D> {
             .fold(0.0, f64::max);
         let wall_reach = re_max + marker_spacing;
         let corner_reach = 0.5 * re_max + marker_spacing;
+        // Marker queries reach `wall_reach`: cells of that size keep a query
+        // at 3^D cells and the (mostly empty) cell table at a few bytes per
+        // particle, where the fluid grid's half-radius cells cost ~17 B
+        // per particle in a 2D tank.
+        let mut marker_grid = CellGrid::new(domain.0, domain.1, wall_reach.max(cell));
+        marker_grid.rebuild(&markers.position);
         let side_reference = if markers.has_plates() {
             particles.position.clone()
         } else {

@@ -256,39 +256,49 @@ pub fn advance_with<const D: usize>(
     };
     let velocity = &state.particles.velocity;
     let surface = &state.particles.free_surface;
-    let (du, shift): (Vec<Vector<D>>, Vec<Vector<D>>) = (0..pressure.len())
-        .into_par_iter()
-        .map(|i| {
-            let du = -gradient(
-                &nb,
-                i,
-                params.kn.re,
-                params.kn.n0,
-                pressure,
-                &minima,
-                params.gradient,
-                rho_g.as_ref().map(|g| (g, params.density)),
-            ) * coef;
-            let shift = match &params.shifting {
-                None => Vector::<D>::zeros(),
-                Some(s) => s.shift(
-                    s.concentration(&nb, i, velocity),
-                    dt,
-                    params.spacing,
-                    surface[i],
-                ),
-            };
-            (du, shift)
-        })
-        .unzip();
-    apply_velocity_change(&mut state.particles, &du, dt);
-    if params.shifting.is_some() {
-        state
-            .particles
-            .position
-            .par_iter_mut()
-            .zip(shift.par_iter())
-            .for_each(|(x, d)| *x += d);
+    let pressure_change = |i: usize| {
+        -gradient(
+            &nb,
+            i,
+            params.kn.re,
+            params.kn.n0,
+            pressure,
+            &minima,
+            params.gradient,
+            rho_g.as_ref().map(|g| (g, params.density)),
+        ) * coef
+    };
+    match &params.shifting {
+        // Without shifting, no shift array: it would be N zero vectors at
+        // the step's memory peak.
+        None => {
+            let du: Vec<Vector<D>> = (0..pressure.len())
+                .into_par_iter()
+                .map(pressure_change)
+                .collect();
+            apply_velocity_change(&mut state.particles, &du, dt);
+        }
+        Some(shifting) => {
+            let (du, shift): (Vec<Vector<D>>, Vec<Vector<D>>) = (0..pressure.len())
+                .into_par_iter()
+                .map(|i| {
+                    let shift = shifting.shift(
+                        shifting.concentration(&nb, i, velocity),
+                        dt,
+                        params.spacing,
+                        surface[i],
+                    );
+                    (pressure_change(i), shift)
+                })
+                .unzip();
+            apply_velocity_change(&mut state.particles, &du, dt);
+            state
+                .particles
+                .position
+                .par_iter_mut()
+                .zip(shift.par_iter())
+                .for_each(|(x, d)| *x += d);
+        }
     }
     ex.vectors(comm, &mut state.particles.velocity);
     ex.vectors(comm, &mut state.particles.position);

@@ -401,7 +401,7 @@ fn make_level(
 ) -> Result<(Level, CsrMatrix), LinalgError> {
     let p = smoothed_prolongator(&a, strong, &agg, n_agg, opts.prolongation_weight, rho)?;
     let r = p.transpose();
-    let ac = r.matmul(&a.matmul(&p)?)?;
+    let ac = CsrMatrix::galerkin(&r, &a, &p)?;
     let smoother = Smoother::new(&a, opts.smoother, opts.chebyshev_degree, rho);
     Ok((
         Level {
