@@ -40,12 +40,17 @@ pub struct WallMarkers<const D: usize> {
     pub area: Vec<f64>,
     /// Index of the wall part (into the case's `walls` list).
     pub part: Vec<u16>,
-    /// Velocity of the wall at the marker (zero for fixed walls).
+    /// Velocity of the wall at the marker; empty while no wall moves (read
+    /// through [`velocity_of`](Self::velocity_of)). The motion arrays and
+    /// `sides` are left empty in the common case because in 3D there are
+    /// more markers than fluid particles near the walls, and these three
+    /// arrays were 80 of a marker's 138 bytes.
     pub velocity: Vec<Vector<D>>,
-    /// Acceleration of the wall at the marker (zero for fixed walls): the
+    /// Acceleration of the wall at the marker, empty like `velocity`: the
     /// normal pressure gradient at a moving wall is `ρ (g − a)·n`.
     pub acceleration: Vec<Vector<D>>,
-    /// One-sided wall, plate, or plate edge.
+    /// One-sided wall, plate, or plate edge; empty while every marker is
+    /// one-sided (read through [`sides_of`](Self::sides_of)).
     pub sides: Vec<Sides<D>>,
     /// Slip condition per part, indexed by `part`.
     pub part_slip: Vec<Slip>,
@@ -74,13 +79,49 @@ impl<const D: usize> WallMarkers<D> {
         part: u16,
         sides: Sides<D>,
     ) {
+        if sides != Sides::One || !self.sides.is_empty() {
+            self.sides.resize(self.position.len(), Sides::One);
+            self.sides.push(sides);
+        }
         self.position.push(position);
         self.normal.push(normal.normalize());
         self.area.push(area);
         self.part.push(part);
-        self.velocity.push(Vector::<D>::zeros());
-        self.acceleration.push(Vector::<D>::zeros());
-        self.sides.push(sides);
+        if !self.velocity.is_empty() {
+            self.velocity.push(Vector::<D>::zeros());
+            self.acceleration.push(Vector::<D>::zeros());
+        }
+    }
+
+    /// Wall velocity at marker `m` (zero for walls at rest).
+    #[inline]
+    pub fn velocity_of(&self, m: usize) -> Vector<D> {
+        self.velocity
+            .get(m)
+            .copied()
+            .unwrap_or_else(Vector::<D>::zeros)
+    }
+
+    /// Wall acceleration at marker `m` (zero for walls at rest).
+    #[inline]
+    pub fn acceleration_of(&self, m: usize) -> Vector<D> {
+        self.acceleration
+            .get(m)
+            .copied()
+            .unwrap_or_else(Vector::<D>::zeros)
+    }
+
+    /// Sidedness of marker `m`.
+    #[inline]
+    pub fn sides_of(&self, m: usize) -> Sides<D> {
+        self.sides.get(m).copied().unwrap_or(Sides::One)
+    }
+
+    /// Gives every marker a (zero) velocity and acceleration entry, before
+    /// some of them start to move.
+    pub fn enable_motion(&mut self) {
+        self.velocity.resize(self.len(), Vector::<D>::zeros());
+        self.acceleration.resize(self.len(), Vector::<D>::zeros());
     }
 
     /// Returns the arrays' growth slack once the walls are built: markers
@@ -100,5 +141,34 @@ impl<const D: usize> WallMarkers<D> {
     /// True when some marker is a thin plate (fluid on both sides).
     pub fn has_plates(&self) -> bool {
         self.sides.iter().any(|s| *s != Sides::One)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn per_marker_motion_and_sides_are_stored_only_when_needed() {
+        let mut m = WallMarkers::<2>::default();
+        let (x, n) = (Vector::<2>::zeros(), Vector::<2>::new(0.0, 1.0));
+        m.push(x, n, 0.1, 0);
+        m.push(x, n, 0.1, 0);
+        assert!(m.sides.is_empty() && m.velocity.is_empty());
+        assert_eq!(m.sides_of(1), Sides::One);
+        assert_eq!(m.velocity_of(1), Vector::<2>::zeros());
+        // The first plate marker gives every earlier marker its entry.
+        m.push_with_sides(x, n, 0.1, 1, Sides::Two);
+        m.push(x, n, 0.1, 0);
+        assert_eq!(
+            m.sides,
+            vec![Sides::One, Sides::One, Sides::Two, Sides::One]
+        );
+        assert!(m.has_plates());
+        m.enable_motion();
+        m.push(x, n, 0.1, 0);
+        assert_eq!((m.velocity.len(), m.acceleration.len()), (5, 5));
+        m.velocity[2] = n;
+        assert_eq!(m.velocity_of(2), n);
     }
 }

@@ -221,7 +221,7 @@ pub fn marker_plane<const D: usize>(
     let point = markers.position[m];
     let n = markers.normal[m];
     let toward = |y: &Vector<D>| if (y - point).dot(&n) < 0.0 { -n } else { n };
-    let normal = match markers.sides[m] {
+    let normal = match markers.sides_of(m) {
         Sides::One => n,
         Sides::Two => toward(side_ref),
         Sides::Edge(t) => {
@@ -241,8 +241,8 @@ pub fn marker_plane<const D: usize>(
     Plane {
         point,
         normal,
-        velocity: markers.velocity[m],
-        acceleration: markers.acceleration[m],
+        velocity: markers.velocity_of(m),
+        acceleration: markers.acceleration_of(m),
         slip: markers.part_slip[markers.part[m] as usize],
     }
 }

@@ -245,6 +245,9 @@ impl<const D: usize> WallMotion<D> {
     /// Places the markers of every moving body at time `t` and sets their
     /// velocity and acceleration.
     pub fn apply(&self, t: f64, markers: &mut WallMarkers<D>) {
+        if !self.bodies.is_empty() && markers.velocity.len() != markers.len() {
+            markers.enable_motion();
+        }
         for body in &self.bodies {
             let kin = body.at(t);
             for &m in &body.markers {
@@ -254,7 +257,7 @@ impl<const D: usize> WallMotion<D> {
                 markers.velocity[m] = u;
                 markers.acceleration[m] = a;
                 markers.normal[m] = kin.direction(&self.reference_normal[m]);
-                if let Sides::Edge(t0) = self.reference_sides[m] {
+                if let Some(&Sides::Edge(t0)) = self.reference_sides.get(m) {
                     markers.sides[m] = Sides::Edge(kin.direction(&t0));
                 }
             }
