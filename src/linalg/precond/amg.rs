@@ -353,19 +353,25 @@ impl AmgPreconditioner {
     /// Scratch sized for this hierarchy (the last entry serves the coarse
     /// smoother fallback).
     fn make_work(&self) -> Vec<Work> {
+        // Only Chebyshev reads the direction vector `d`: with Jacobi it
+        // would be a dead fine-level vector.
+        let d_len = |n: usize| match self.opts.smoother {
+            SmootherKind::Chebyshev => n,
+            SmootherKind::Jacobi | SmootherKind::L1Jacobi => 0,
+        };
         let mut v: Vec<Work> = self
             .levels
             .iter()
             .map(|l| Work {
                 r: vec![0.0; l.a.n_rows],
-                d: vec![0.0; l.a.n_rows],
+                d: vec![0.0; d_len(l.a.n_rows)],
                 bc: vec![0.0; l.n_agg],
                 xc: vec![0.0; l.n_agg],
             })
             .collect();
         v.push(Work {
             r: vec![0.0; self.coarse_n],
-            d: vec![0.0; self.coarse_n],
+            d: vec![0.0; d_len(self.coarse_n)],
             ..Default::default()
         });
         v
