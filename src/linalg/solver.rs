@@ -171,11 +171,15 @@ impl PpeSolver {
                 h.refresh(a.as_ref())?;
                 (Setup::Refreshed, a.borrowed())
             }
+            // A renewed hierarchy replaces the old one: drop that first, so
+            // the two are never alive together.
             (_, Fine::Borrowed(a)) => {
+                self.amg = None;
                 self.amg = Some(AmgPreconditioner::build(a, &self.opts.amg)?);
                 (Setup::Built, Some(a))
             }
             (_, Fine::Owned(a)) => {
+                self.amg = None;
                 self.amg = Some(AmgPreconditioner::build_owned(a, &self.opts.amg)?);
                 (Setup::Built, None)
             }
