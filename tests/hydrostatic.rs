@@ -131,17 +131,13 @@ fn hydrostatic_3d_pressure_matches_depth() {
 /// influence radius, and particle shifting (A = 10) against slow growth of
 /// disorder. The same run with the default `MinPressure` is checked to
 /// fail the bound, so the test can tell the two apart.
-/// The still-water options (see `papers/near_wall_flow/`).
-const STILL_WATER_OPTIONS: &[&str] = &[
-    "mps.gradient=Corrected",
-    "mps.wall_pressure=Hydrostatic",
-    "mps.shifting=10.0",
-    "mps.collision.distance=0.5",
-];
-
+/// The options are `common::STILL_WATER_OPTIONS` (see `papers/near_wall_flow/`).
+/// They keep water still only from the exact lattice equilibrium of this
+/// aligned box: a tank turned against the lattice, or a curved one, churns
+/// with them (`tests/hydrostatic_curved.rs`).
 #[test]
 fn hydrostatic_2d_velocities_stay_small() {
-    let mut sim = common::sim2("cases2d/hydrostatic.ron", STILL_WATER_OPTIONS);
+    let mut sim = common::sim2("cases2d/hydrostatic.ron", common::STILL_WATER_OPTIONS);
     let h = measure(&mut sim, 1.0, 2.0, 0.0, 0.4).expect("hydrostatic run");
     report("2D", &h);
     assert!(

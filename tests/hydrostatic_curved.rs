@@ -19,9 +19,19 @@
 //! least-squares fit of P against depth: dP/dz within 3 % of ρg and the
 //! fitted surface within one spacing of the measured top.
 //!
-//! The max spurious speed is reported, not asserted: water at rest churns
-//! at ≈ 0.1 sqrt(gH) from the known square-lattice instability (see
-//! `tests/hydrostatic.rs`), being fixed in the solver separately.
+//! The max spurious speed is asserted only by the ignored tests at the end:
+//! water at rest churns at ≈ 0.1 sqrt(gH) in these tanks. Not because the
+//! wall is curved: tangent-plane mirrors of a circle of R = 20 l0 miss
+//! 1.4 % of n0 at l0/2 from the wall (continuum integral, re = 3.1 l0),
+//! which the PPE absorbs by packing the wall row (settled n/n0 = 1.005
+//! there), and exact images (reflected through the circle's centre) left
+//! the speed within run-to-run scatter (0.099 against 0.105 sqrt(gH) with
+//! the corrected gradient and hydrostatic mirrors). What matters is the
+//! arrangement: the scheme holds still only the aligned square lattice, an
+//! exact equilibrium it is never driven away from (`tests/hydrostatic.rs`),
+//! and a fill cut by a curved wall cannot start from it or settle into it.
+//! A square tank turned by 20° against the lattice, flat walls and all,
+//! churns as much (`papers/near_wall_flow/` has the measurements).
 
 mod common;
 use mpsbem::dim::Vector;
@@ -227,11 +237,14 @@ fn hydrostatic_sphere_3d_pressure_matches_depth() {
 }
 
 /// The bound on spurious flow in the curved tank (1 % of sqrt(gH)).
-/// Not met yet: the square-lattice shear instability of water at rest
-/// (see `tests/hydrostatic.rs`, `hydrostatic_2d_velocities_stay_small`)
-/// is being fixed in the solver; run with `--ignored`.
+/// Not met: 0.07–0.14 sqrt(gH) over 1–2 s with the defaults; 0.10 with the
+/// corrected gradient and hydrostatic mirrors, slowly decaying (≈ 0.04 by
+/// 6 s); 0.32 with all the still-water options, whose shifting drives a
+/// steady flow up the wall next to the contact lines (time mean 0.09
+/// sqrt(gH)). The turned square below fails the same way, so the cause is
+/// the particle arrangement, not the curvature (module doc).
 #[test]
-#[ignore = "known failure: square-lattice shear instability, spurious speed ≈ 0.1 sqrt(gH)"]
+#[ignore = "known failure: still water churns at ≈ 0.1 sqrt(gH) away from the aligned lattice (not a curvature effect)"]
 fn hydrostatic_circle_2d_velocities_stay_small() {
     let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &[]);
     let c = Vector::<2>::new(0.2, 0.2);
@@ -243,6 +256,36 @@ fn hydrostatic_circle_2d_velocities_stay_small() {
         |x| (x[0] - c[0]).abs() < 0.1,
     )
     .expect("run");
+    assert!(
+        h.max_speed_over_sqrt_gh < 0.01,
+        "spurious speed {} sqrt(gH)",
+        h.max_speed_over_sqrt_gh
+    );
+}
+
+/// The same bound in a square tank turned by 20° against the fill lattice,
+/// with the still-water options that meet it in the aligned box
+/// (`tests/hydrostatic.rs`). The walls are flat, so the tangent-plane
+/// mirrors are exact, and the water still churns (0.24 sqrt(gH), time mean
+/// 0.09): a flat-walled reproducer of the circle's failure.
+#[test]
+#[ignore = "known failure: still water churns at ≈ 0.2 sqrt(gH) away from the aligned lattice"]
+fn hydrostatic_turned_box_2d_velocities_stay_small() {
+    let mut sim = common::sim2(
+        "cases2d/hydrostatic_turned_box.ron",
+        common::STILL_WATER_OPTIONS,
+    );
+    let c = Vector::<2>::new(0.3, 0.3);
+    let (sin, cos) = 20f64.to_radians().sin_cos();
+    // Outside the square: beyond a half side along either turned axis.
+    let outside = move |x: &Vector<2>| {
+        let r = x - c;
+        let (u, v) = (r[0] * cos + r[1] * sin, r[1] * cos - r[0] * sin);
+        u.abs() >= 0.2 || v.abs() >= 0.2
+    };
+    let h = measure(&mut sim, 1.0, 2.0, outside, |x| (x[0] - c[0]).abs() < 0.1).expect("run");
+    report("2D turned box", &h, sim.params.spacing);
+    check_containment("2D turned box", &h);
     assert!(
         h.max_speed_over_sqrt_gh < 0.01,
         "spurious speed {} sqrt(gH)",

@@ -9,6 +9,16 @@ use mpsbem::case::{load::apply_overrides, parse_case, Case, Setup};
 use mpsbem::sim::Simulation;
 use std::path::PathBuf;
 
+/// The still-water options: corrected gradient, hydrostatic mirror
+/// pressure, shifting A = 10, collision at 0.5 l0 (why each one:
+/// `hydrostatic_2d_velocities_stay_small` in `tests/hydrostatic.rs`).
+pub const STILL_WATER_OPTIONS: &[&str] = &[
+    "mps.gradient=Corrected",
+    "mps.wall_pressure=Hydrostatic",
+    "mps.shifting=10.0",
+    "mps.collision.distance=0.5",
+];
+
 /// Path of a file in the repository.
 pub fn repo(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
