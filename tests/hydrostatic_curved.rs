@@ -31,7 +31,12 @@
 //! exact equilibrium it is never driven away from (`tests/hydrostatic.rs`),
 //! and a fill cut by a curved wall cannot start from it or settle into it.
 //! A square tank turned by 20° against the lattice, flat walls and all,
-//! churns as much (`papers/near_wall_flow/` has the measurements).
+//! churns as much. The measured trigger is the free-surface condition:
+//! P = 0 sits at the centres of the flagged particles, and away from the
+//! aligned box those sit at different depths (a staircase surface, contact
+//! lines on a curved wall, fill gaps along the wall flagged several
+//! spacings down), so it puts sideways pressure steps of up to ρ g l0 per
+//! spacing into the water (`papers/near_wall_flow/` has the measurements).
 
 mod common;
 use mpsbem::dim::Vector;
