@@ -14,15 +14,20 @@ fn dense(a: &CsrMatrix) -> Vec<Vec<f64>> {
     d
 }
 
-fn random(n: usize, m: usize, per_row: usize, seed: u64) -> CsrMatrix {
+/// `per_row` random (column < m, value in ±1) entries for each of n rows.
+fn random_entries(n: usize, m: usize, per_row: usize, seed: u64) -> Vec<Vec<(u32, f64)>> {
     let mut g = Lcg::new(seed);
-    let entries: Vec<Vec<(u32, f64)>> = (0..n)
+    (0..n)
         .map(|_| {
             (0..per_row)
                 .map(|_| ((g.next_f64() * m as f64) as u32, g.symmetric()))
                 .collect()
         })
-        .collect();
+        .collect()
+}
+
+fn random(n: usize, m: usize, per_row: usize, seed: u64) -> CsrMatrix {
+    let entries = random_entries(n, m, per_row, seed);
     CsrMatrix::from_rows(n, m, |i, c, v| {
         for &(j, x) in &entries[i] {
             c.push(j);
@@ -76,15 +81,8 @@ fn from_rows_is_independent_of_thread_count() {
 /// error in a row of a later wave must still be reported with its row.
 #[test]
 fn from_rows_in_reuses_storage_without_changing_the_result() {
-    let (n, per_row) = (20_000, 7);
-    let mut g = Lcg::new(3);
-    let entries: Vec<Vec<(u32, f64)>> = (0..n)
-        .map(|_| {
-            (0..per_row)
-                .map(|_| ((g.next_f64() * n as f64) as u32, g.symmetric()))
-                .collect()
-        })
-        .collect();
+    let n = 20_000;
+    let entries = random_entries(n, n, 7, 3);
     let row = |_: &mut (), i: usize, c: &mut Vec<u32>, v: &mut Vec<f64>| {
         for &(j, x) in &entries[i] {
             c.push(j);

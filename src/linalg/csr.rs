@@ -443,32 +443,16 @@ impl CsrMatrix {
         Self::from_rows_with(
             self.n_rows,
             m,
-            || (vec![usize::MAX; m], Vec::<f64>::new()),
-            |(pos, acc), i, cols, vals| {
-                // pos[j] = slot of column j in this row's output, or MAX.
-                acc.clear();
+            || RowAccumulator::new(m),
+            |acc, i, cols, vals| {
                 let (ci, vi) = self.row(i);
                 for (&k, &a) in ci.iter().zip(vi) {
                     let (ck, vk) = other.row(k as usize);
                     for (&j, &b) in ck.iter().zip(vk) {
-                        let p = &mut pos[j as usize];
-                        if *p == usize::MAX {
-                            *p = cols.len();
-                            cols.push(j);
-                            acc.push(a * b);
-                        } else {
-                            acc[*p] += a * b;
-                        }
+                        acc.add(cols, j, a * b);
                     }
                 }
-                // Emit sorted (so the builder skips its own sort): sort the
-                // few column ids, gather their sums through `pos`.
-                cols.sort_unstable();
-                for &j in cols.iter() {
-                    let p = &mut pos[j as usize];
-                    vals.push(acc[*p]);
-                    *p = usize::MAX;
-                }
+                acc.emit_sorted(cols, vals);
             },
         )
     }
@@ -489,10 +473,8 @@ impl CsrMatrix {
         Self::from_rows_with(
             r.n_rows,
             m,
-            || (vec![usize::MAX; m], Vec::<f64>::new()),
-            |(pos, acc), row, cols, vals| {
-                // pos[k] = slot of column k in this row's output, or MAX.
-                acc.clear();
+            || RowAccumulator::new(m),
+            |acc, row, cols, vals| {
                 let (ri, rv) = r.row(row);
                 for (&i, &r_i) in ri.iter().zip(rv) {
                     let (ai, av) = a.row(i as usize);
@@ -500,25 +482,56 @@ impl CsrMatrix {
                         let w = r_i * a_ij;
                         let (pj, pv) = p.row(j as usize);
                         for (&k, &p_jk) in pj.iter().zip(pv) {
-                            let slot = &mut pos[k as usize];
-                            if *slot == usize::MAX {
-                                *slot = cols.len();
-                                cols.push(k);
-                                acc.push(w * p_jk);
-                            } else {
-                                acc[*slot] += w * p_jk;
-                            }
+                            acc.add(cols, k, w * p_jk);
                         }
                     }
                 }
-                cols.sort_unstable();
-                for &k in cols.iter() {
-                    let slot = &mut pos[k as usize];
-                    vals.push(acc[*slot]);
-                    *slot = usize::MAX;
-                }
+                acc.emit_sorted(cols, vals);
             },
         )
+    }
+}
+
+/// Sums the entries of one output row of a sparse product by column: a
+/// dense slot table over the output columns (reset after each row, so its
+/// cost is the row's entries, not its width) and the sums.
+struct RowAccumulator {
+    /// `slot[j]` = position of column j in this row's sums, or `usize::MAX`.
+    slot: Vec<usize>,
+    sums: Vec<f64>,
+}
+
+impl RowAccumulator {
+    fn new(n_cols: usize) -> Self {
+        Self {
+            slot: vec![usize::MAX; n_cols],
+            sums: Vec::new(),
+        }
+    }
+
+    /// Adds `x` to column `j`, recording a new column in `cols`.
+    #[inline]
+    fn add(&mut self, cols: &mut Vec<u32>, j: u32, x: f64) {
+        let s = &mut self.slot[j as usize];
+        if *s == usize::MAX {
+            *s = cols.len();
+            cols.push(j);
+            self.sums.push(x);
+        } else {
+            self.sums[*s] += x;
+        }
+    }
+
+    /// Sorts the row's columns and pushes their sums in that order (so the
+    /// builder skips its own sort), leaving the accumulator empty.
+    fn emit_sorted(&mut self, cols: &mut [u32], vals: &mut Vec<f64>) {
+        cols.sort_unstable();
+        for &j in cols.iter() {
+            let s = &mut self.slot[j as usize];
+            vals.push(self.sums[*s]);
+            *s = usize::MAX;
+        }
+        self.sums.clear();
     }
 }
 
