@@ -511,12 +511,13 @@ where
         s.end_time,
         (s.end_time / s.max_dt).ceil()
     )?;
-    let bytes = mpsbem::mps::memory::estimate_bytes_per_particle::<D>(p);
+    let total = mpsbem::mps::memory::estimate_bytes_per_particle::<D>(p) * n as f64
+        + mpsbem::mps::memory::estimate_bytes_per_marker::<D>() * s.markers.len() as f64;
     writeln!(
         r,
-        "  memory estimate     {:.0} B/particle, {:.1} MB in all",
-        bytes,
-        bytes * n as f64 / 1e6
+        "  memory estimate     {:.0} B/particle with the wall markers, {:.1} MB in all",
+        total / n.max(1) as f64,
+        total / 1e6
     )?;
     writeln!(
         r,
