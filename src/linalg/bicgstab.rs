@@ -137,7 +137,7 @@ pub fn bicgstab(
                 par_update(&mut p, |i, pi| *pi = r[i] + beta * (*pi - omega * v[i]));
             }
             rho_prev = rho;
-            pc.apply(&p, &mut phat[..n]);
+            pc.apply_in(&p, &mut phat[..n], comm);
             comm.exchange_halo(&mut phat, n);
             a.matvec(&phat, &mut v);
             let r0v = super::reduce::dot(&r0, &v, comm);
@@ -161,7 +161,7 @@ pub fn bicgstab(
                 // Recursive residual drifted from the true one: restart.
                 break;
             }
-            pc.apply(&s, &mut shat[..n]);
+            pc.apply_in(&s, &mut shat[..n], comm);
             comm.exchange_halo(&mut shat, n);
             a.matvec(&shat, &mut t);
             let [ts, tt] = map_reduce::<2, _>(n, comm, |rg, acc| {

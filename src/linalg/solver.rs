@@ -130,13 +130,10 @@ impl PpeSolver {
         comm: &dyn Comm,
     ) -> Result<PpeReport, LinalgError> {
         // A hierarchy that is one dense LU holds no fine matrix to multiply
-        // by, so small systems keep theirs.
+        // by, so small systems keep theirs. (A rank's rows of a distributed
+        // matrix stay whole, halo columns included, in the hierarchy.)
         let small = a.n_rows <= 4 * self.opts.amg.max_coarse.max(100);
-        // A rank's rows of a distributed matrix carry halo columns, which
-        // the hierarchy's (owned-block) copy drops: multiply by the caller's.
-        let distributed = a.n_cols != a.n_rows;
-        if distributed
-            || self.opts.solver == LinearSolver::Direct
+        if self.opts.solver == LinearSolver::Direct
             || self.opts.preconditioner != PreconditionerKind::Amg
             || small
         {
@@ -154,27 +151,23 @@ impl PpeSolver {
     ) -> Result<PpeReport, LinalgError> {
         let k = self.opts.krylov();
         let n = a.rows();
-        let refresh = self.opts.amg.reuse == AmgReuse::Refresh;
-        let (setup, borrowed) = match (self.amg.as_mut(), a) {
-            (Some(h), Fine::Borrowed(a)) if h.n() == n && !self.renew => {
-                h.update_fine_matrix(a)?;
-                (Setup::Reused, Some(a))
+        // Building a distributed hierarchy is collective, so whether to keep
+        // the old one is decided by all ranks together, and a setup error on
+        // one rank is an error on all (none goes on into a solve alone).
+        let fits = !comm.any(self.amg.as_ref().is_none_or(|h| h.n() != n));
+        let res = self.set_up(a, fits, comm);
+        let failed_somewhere = comm.any(res.is_err());
+        let (setup, borrowed) = match res {
+            Ok(v) if !failed_somewhere => v,
+            Ok(_) => {
+                self.amg = None;
+                return Err(LinalgError::Build(
+                    "AMG setup failed on another rank".into(),
+                ));
             }
-            (Some(h), Fine::Owned(a)) if h.n() == n && !self.renew => {
-                h.update_fine_matrix_owned(a)?;
-                (Setup::Reused, None)
-            }
-            (Some(h), a) if h.n() == n && refresh => {
-                h.refresh(a.as_ref())?;
-                (Setup::Refreshed, a.borrowed())
-            }
-            (_, Fine::Borrowed(a)) => {
-                self.amg = Some(AmgPreconditioner::build(a, &self.opts.amg)?);
-                (Setup::Built, Some(a))
-            }
-            (_, Fine::Owned(a)) => {
-                self.amg = Some(AmgPreconditioner::build_owned(a, &self.opts.amg)?);
-                (Setup::Built, None)
+            Err(e) => {
+                self.amg = None;
+                return Err(e);
             }
         };
         if setup != Setup::Reused {
@@ -194,7 +187,7 @@ impl PpeSolver {
         if !stats.converged && setup == Setup::Reused {
             // The stale hierarchy failed: rebuild and continue from the
             // current x (at least as good a warm start as the old one).
-            let fresh = AmgPreconditioner::build(m, &self.opts.amg)?;
+            let fresh = AmgPreconditioner::build_in(m, &self.opts.amg, comm)?;
             let again = bicgstab(m, b, x, &fresh, &k, comm);
             self.amg = Some(fresh);
             self.policy.note_build();
@@ -210,6 +203,39 @@ impl PpeSolver {
             stats,
             setup,
             retried,
+        })
+    }
+
+    /// Installs the step's matrix in the kept hierarchy, or renews it.
+    /// Returns what was done and the caller's matrix if it was borrowed.
+    fn set_up<'a>(
+        &mut self,
+        a: Fine<'a>,
+        fits: bool,
+        comm: &dyn Comm,
+    ) -> Result<(Setup, Option<&'a CsrMatrix>), LinalgError> {
+        let refresh = self.opts.amg.reuse == AmgReuse::Refresh;
+        Ok(match (self.amg.as_mut(), a) {
+            (Some(h), Fine::Borrowed(a)) if fits && !self.renew => {
+                h.update_fine_matrix_in(a, comm)?;
+                (Setup::Reused, Some(a))
+            }
+            (Some(h), Fine::Owned(a)) if fits && !self.renew => {
+                h.update_fine_matrix_owned_in(a, comm)?;
+                (Setup::Reused, None)
+            }
+            (Some(h), a) if fits && refresh => {
+                h.refresh_in(a.as_ref(), comm)?;
+                (Setup::Refreshed, a.borrowed())
+            }
+            (_, Fine::Borrowed(a)) => {
+                self.amg = Some(AmgPreconditioner::build_in(a, &self.opts.amg, comm)?);
+                (Setup::Built, Some(a))
+            }
+            (_, Fine::Owned(a)) => {
+                self.amg = Some(AmgPreconditioner::build_owned_in(a, &self.opts.amg, comm)?);
+                (Setup::Built, None)
+            }
         })
     }
 }

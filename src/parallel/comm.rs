@@ -42,6 +42,14 @@ pub trait Comm: Send + Sync {
         );
     }
 
+    /// The halo layout that [`exchange_halo`](Comm::exchange_halo) fills,
+    /// when one is bound ([`HaloComm`](super::halo::HaloComm)). A
+    /// distributed multigrid hierarchy reads it to learn, at setup, which
+    /// owners its ghost unknowns come from.
+    fn halo_plan(&self) -> Option<&super::halo::HaloPlan> {
+        None
+    }
+
     /// Sum over ranks (partials folded in rank order).
     fn sum_f64(&self, x: f64) -> f64 {
         let mut v = [x];

@@ -256,6 +256,9 @@ impl Comm for HaloComm<'_> {
         );
         self.plan.exchange(self.base, values);
     }
+    fn halo_plan(&self) -> Option<&HaloPlan> {
+        Some(self.plan)
+    }
     fn sum_f64(&self, x: f64) -> f64 {
         self.base.sum_f64(x)
     }

@@ -17,14 +17,23 @@ use crate::linalg::LinalgError;
 pub const UNAGGREGATED: u32 = u32::MAX;
 
 /// Strength of connection, one flag per stored entry of `a` (aligned with
-/// `a.col_idx`): entry (i, j) is strong when j != i is an owned column and
+/// `a.col_idx`): entry (i, j) is strong when j != i and
 /// |a_ij| >= θ sqrt(|a_ii a_jj|), the classical symmetric SA measure (its
 /// symmetric scaling gives near-symmetric PPE rows a near-symmetric graph).
 /// Computed once per level, rows in parallel; aggregation and prolongator
 /// smoothing both read it.
 pub fn strength(a: &CsrMatrix, theta: f64) -> Vec<bool> {
+    strength_with(a, theta, &[])
+}
+
+/// [`strength`] of a rank's rows with halo columns: `ghost_diag` holds
+/// a_jj of the ghost columns (their owners' diagonal), so couplings to
+/// other ranks are measured like any other (halo columns past it are weak).
+pub fn strength_with(a: &CsrMatrix, theta: f64, ghost_diag: &[f64]) -> Vec<bool> {
     let n = a.n_rows;
-    let sd: Vec<f64> = a.diagonal().iter().map(|d| d.abs().sqrt()).collect();
+    let mut sd: Vec<f64> = a.diagonal().iter().map(|d| d.abs().sqrt()).collect();
+    sd.extend(ghost_diag.iter().map(|d| d.abs().sqrt()));
+    let m = sd.len();
     let mut mask = vec![false; a.nnz()];
     let mut rows: Vec<&mut [bool]> = Vec::with_capacity(n);
     let mut rest = &mut mask[..];
@@ -33,11 +42,11 @@ pub fn strength(a: &CsrMatrix, theta: f64) -> Vec<bool> {
         rows.push(head);
         rest = tail;
     }
-    rows.par_iter_mut().enumerate().for_each(|(i, m)| {
+    rows.par_iter_mut().enumerate().for_each(|(i, m_row)| {
         let (c, v) = a.row(i);
-        for ((mk, &j), &x) in m.iter_mut().zip(c).zip(v) {
+        for ((mk, &j), &x) in m_row.iter_mut().zip(c).zip(v) {
             let j = j as usize;
-            *mk = j != i && j < n && x != 0.0 && x.abs() >= theta * sd[i] * sd[j];
+            *mk = j != i && j < m && x != 0.0 && x.abs() >= theta * sd[i] * sd[j];
         }
     });
     mask
@@ -57,7 +66,8 @@ pub fn aggregate(a: &CsrMatrix, strong: &[bool]) -> (Vec<u32>, usize) {
     let neighbours = |i: usize| {
         let (lo, hi) = (a.row_ptr[i], a.row_ptr[i + 1]);
         (lo..hi)
-            .filter(|&p| strong[p])
+            // Owned neighbours only: aggregates stay on their rank.
+            .filter(|&p| strong[p] && (a.col_idx[p] as usize) < n)
             .map(|p| (a.col_idx[p] as usize, a.values[p]))
     };
     // Pass 1: root aggregates.
@@ -153,8 +163,25 @@ pub fn smoothed_prolongator(
     weight: f64,
     rho: f64,
 ) -> Result<CsrMatrix, LinalgError> {
-    let n = a.n_rows;
     let t = tentative_values(agg, n_agg);
+    prolongator_with(a, strong, agg, &t, n_agg, weight, rho)
+}
+
+/// [`smoothed_prolongator`] for rows with halo columns: `agg` and `t` are
+/// given for every column of `a` (owned, then ghosts, whose aggregates are
+/// numbered among the `n_coarse` output columns by the caller), so P's
+/// rows reach the aggregates of other ranks that a row is coupled to.
+pub fn prolongator_with(
+    a: &CsrMatrix,
+    strong: &[bool],
+    agg: &[u32],
+    t: &[f64],
+    n_coarse: usize,
+    weight: f64,
+    rho: f64,
+) -> Result<CsrMatrix, LinalgError> {
+    let n = a.n_rows;
+    let n_agg = n_coarse;
     let omega = if rho > 0.0 { weight / rho } else { 0.0 };
     CsrMatrix::from_rows_with(
         n,

@@ -18,7 +18,7 @@
 //!   Galerkin products, smoothers and the coarse LU;
 //! - [`AmgPreconditioner::build`]: everything from scratch.
 //!
-//! [`RebuildPolicy`] decides when the old hierarchy has degraded enough.
+//! [`RebuildPolicy`](super::RebuildPolicy) decides when the old hierarchy has degraded enough.
 //!
 //! Dirichlet (free-surface) rows have no off-diagonals: they are isolated
 //! points, stay out of every aggregate (zero row of P), and the smoother
@@ -31,13 +31,15 @@ use std::sync::Mutex;
 
 use serde::{Deserialize, Serialize};
 
-use super::aggregation::{aggregate, smoothed_prolongator, strength};
+use super::aggregation::{aggregate, smoothed_prolongator, strength, strength_with};
+use super::amg_dist::{add_to_owners, coarsen, level_plan, GatheredLu};
 use super::smoother::{jacobi_spectral_radius, Smoother};
 use super::Preconditioner;
 use crate::linalg::csr::CsrMatrix;
 use crate::linalg::dense_lu::DenseLu;
 use crate::linalg::dist::owned_block;
 use crate::linalg::LinalgError;
+use crate::parallel::{Comm, HaloPlan, SerialComm};
 
 pub use super::smoother::SmootherKind;
 
@@ -89,7 +91,7 @@ pub struct AmgOptions {
     pub prolongation_weight: f64,
     /// A reused hierarchy is renewed when a solve needs more than this
     /// factor times the iterations of the first solve after the last build.
-    /// Default 1.5 (see [`RebuildPolicy`]).
+    /// Default 1.5 (see [`RebuildPolicy`](super::RebuildPolicy)).
     pub rebuild_factor: f64,
     /// How to renew a degraded hierarchy. Default Rebuild: a refresh costs
     /// as much as a rebuild (aggregation is the cheap part; the eigenvalue
@@ -118,34 +120,55 @@ impl Default for AmgOptions {
 /// One level that has a coarser level below it.
 #[derive(Debug, Clone)]
 struct Level {
+    /// This rank's rows; columns owned then ghosts (`plan`'s layout).
     a: CsrMatrix,
     smoother: Smoother,
-    /// Prolongator n x n_coarse and its transpose (restriction), stored
-    /// explicitly so both directions are row-parallel matvecs.
+    /// Prolongator n x n_coarse (owned by owned: aggregates stay on their
+    /// rank) and its transpose (restriction), stored explicitly so both
+    /// directions are row-parallel matvecs.
     p: CsrMatrix,
     r: CsrMatrix,
     /// Aggregate of each point (kept for [`AmgPreconditioner::refresh`]).
     agg: Vec<u32>,
     n_agg: usize,
+    /// Halo of `a`'s ghost columns; `None` on the finest level, whose halo
+    /// is renewed every step and comes with the communicator of the solve.
+    plan: Option<HaloPlan>,
+    /// Halo of the next coarser level, whose ghost unknowns are columns of
+    /// P and rows of R (no peers on one rank).
+    down: HaloPlan,
 }
 
 /// The coarsest level.
 #[derive(Debug, Clone)]
 enum Coarse {
     Lu(DenseLu),
+    /// Several ranks: the coarsest operator of all of them, factorised on
+    /// every rank.
+    Gathered(GatheredLu),
     /// The LU failed (singular coarse operator, e.g. a fluid island with no
-    /// free surface): fall back to smoothing, still a valid preconditioner.
-    Smooth(CsrMatrix, Smoother),
+    /// free surface) or the level is too large for it: fall back to
+    /// smoothing, still a valid preconditioner. The plan as in [`Level`].
+    Smooth(CsrMatrix, Smoother, Option<HaloPlan>),
 }
 
-/// Scratch vectors of one level: r, d of the level's size; bc, xc of the
-/// next coarser size.
+/// Scratch vectors of one level: r, d of the level's size; bc and xc of
+/// the next coarser level's halo-extended size.
 #[derive(Debug, Default)]
 struct Work {
     r: Vec<f64>,
     d: Vec<f64>,
     bc: Vec<f64>,
     xc: Vec<f64>,
+}
+
+/// All scratch of a cycle: per level, and the halo-extended finest iterate
+/// (empty when the finest level has no ghosts: the cycle then works in the
+/// caller's output).
+#[derive(Debug, Default)]
+struct Scratch {
+    levels: Vec<Work>,
+    x0: Vec<f64>,
 }
 
 /// Size and fill of one level, for logs and benchmarks.
@@ -162,12 +185,18 @@ pub struct AmgPreconditioner {
     coarse: Coarse,
     coarse_n: usize,
     coarse_nnz: usize,
+    /// Columns (owned + ghosts) of the coarsest operator.
+    coarse_cols: usize,
+    /// Ranks the hierarchy spans: 1 for a serial or block-Jacobi one, which
+    /// never communicates.
+    ranks: usize,
     opts: AmgOptions,
-    work: Mutex<Vec<Work>>,
+    work: Mutex<Scratch>,
 }
 
 impl AmgPreconditioner {
-    /// Builds the hierarchy for `a` (owned block if `a` has halo columns).
+    /// Builds the hierarchy for `a` (owned block if `a` has halo columns:
+    /// block-Jacobi AMG, no communication).
     pub fn build(a: &CsrMatrix, opts: &AmgOptions) -> Result<Self, LinalgError> {
         Self::build_owned(owned_block(a)?, opts)
     }
@@ -176,29 +205,102 @@ impl AmgPreconditioner {
     /// halo columns becomes the finest level as it is, so the PPE matrix is
     /// held once (see [`fine_matrix`](Self::fine_matrix)), not twice.
     pub fn build_owned(a: CsrMatrix, opts: &AmgOptions) -> Result<Self, LinalgError> {
-        let mut cur = owned_block_owned(a)?;
-        let mut levels = Vec::new();
-        while cur.n_rows > opts.max_coarse && levels.len() + 1 < opts.max_levels.max(1) {
-            let strong = strength(&cur, opts.strength_threshold);
-            let (agg, n_agg) = aggregate(&cur, &strong);
-            // Stop when coarsening stalls: a level that barely shrinks costs a
-            // full sweep and buys nothing.
-            if n_agg == 0 || n_agg * 10 > cur.n_rows * 9 {
-                break;
-            }
-            let rho = jacobi_spectral_radius(&cur);
-            let (level, next) = make_level(cur, &strong, agg, n_agg, rho, opts)?;
-            levels.push(level);
-            cur = next;
+        Self::assemble(owned_block_owned(a)?, opts, &SerialComm, None)
+    }
+
+    /// Collective: the hierarchy of a distributed matrix (this rank's rows,
+    /// columns numbered as the halo that `comm` is bound to, see
+    /// [`HaloComm`](crate::parallel::HaloComm)), keeping the coupling
+    /// between ranks on every level and solving the coarsest globally.
+    /// Apply it with [`apply_in`](Preconditioner::apply_in) over the same
+    /// ranks. On one rank this is [`build`](Self::build).
+    pub fn build_in(
+        a: &CsrMatrix,
+        opts: &AmgOptions,
+        comm: &dyn Comm,
+    ) -> Result<Self, LinalgError> {
+        if comm.size() == 1 {
+            return Self::build(a, opts);
         }
-        let (coarse, coarse_n, coarse_nnz) = make_coarse(cur, opts);
+        Self::assemble(a.clone(), opts, comm, None)
+    }
+
+    /// Like [`build_in`](Self::build_in), taking the matrix (it becomes the
+    /// finest level, halo columns included).
+    pub fn build_owned_in(
+        a: CsrMatrix,
+        opts: &AmgOptions,
+        comm: &dyn Comm,
+    ) -> Result<Self, LinalgError> {
+        if comm.size() == 1 {
+            return Self::build_owned(a, opts);
+        }
+        Self::assemble(a, opts, comm, None)
+    }
+
+    /// The levels from the finest matrix `a` down; `kept` gives every
+    /// level's aggregates (a refresh) instead of aggregating anew. Every
+    /// decision that shapes the hierarchy (another level or not) is taken on
+    /// global counts, so all ranks build the same number of levels.
+    fn assemble(
+        a: CsrMatrix,
+        opts: &AmgOptions,
+        comm: &dyn Comm,
+        kept: Option<Vec<(Vec<u32>, usize)>>,
+    ) -> Result<Self, LinalgError> {
+        let fine_plan = level_plan(comm, &a)?;
+        let mut kept = kept.map(Vec::into_iter);
+        let mut cur = a;
+        let mut plan: Option<HaloPlan> = None;
+        let mut levels = Vec::new();
+        loop {
+            let (strong, agg, n_agg) = match kept.as_mut() {
+                Some(it) => match it.next() {
+                    Some((agg, n_agg)) => {
+                        let here = plan.as_ref().unwrap_or(&fine_plan);
+                        (level_strength(&cur, here, opts, comm), agg, n_agg)
+                    }
+                    None => break,
+                },
+                None => {
+                    let n = comm.sum_usize(cur.n_rows);
+                    if n <= opts.max_coarse || levels.len() + 1 >= opts.max_levels.max(1) {
+                        break;
+                    }
+                    let strong =
+                        level_strength(&cur, plan.as_ref().unwrap_or(&fine_plan), opts, comm);
+                    let (agg, n_agg) = aggregate(&cur, &strong);
+                    // Stop when coarsening stalls: a level that barely
+                    // shrinks costs a full sweep and buys nothing.
+                    let n_agg_all = comm.sum_usize(n_agg);
+                    if n_agg_all == 0 || n_agg_all * 10 > n * 9 {
+                        break;
+                    }
+                    (strong, agg, n_agg)
+                }
+            };
+            let rho = comm.max_f64(jacobi_spectral_radius(&cur));
+            let here = plan.as_ref().unwrap_or(&fine_plan);
+            let (level, next, next_plan) =
+                make_level(cur, here, &strong, agg, n_agg, rho, opts, comm)?;
+            levels.push(Level {
+                plan: plan.take(),
+                ..level
+            });
+            cur = next;
+            plan = Some(next_plan);
+        }
+        let (coarse_n, coarse_nnz, coarse_cols) = (cur.n_rows, cur.nnz(), cur.n_cols);
+        let coarse = make_coarse(cur, plan, &fine_plan, opts, comm)?;
         Ok(Self {
             levels,
             coarse,
             coarse_n,
             coarse_nnz,
+            coarse_cols,
+            ranks: comm.size(),
             opts: opts.clone(),
-            work: Mutex::new(Vec::new()),
+            work: Mutex::new(Scratch::default()),
         })
     }
 
@@ -206,42 +308,97 @@ impl AmgPreconditioner {
     /// LU for a new matrix of the same size, keeping every level's
     /// aggregates (no strength/aggregation pass).
     pub fn refresh(&mut self, a: &CsrMatrix) -> Result<(), LinalgError> {
+        self.refresh_in(a, &SerialComm)
+    }
+
+    /// Collective for a distributed hierarchy: [`refresh`](Self::refresh)
+    /// over `comm` (bound to the new matrix's halo).
+    pub fn refresh_in(&mut self, a: &CsrMatrix, comm: &dyn Comm) -> Result<(), LinalgError> {
         if a.n_rows != self.n() {
             return Err(size_error(self.n(), a.n_rows));
         }
-        let mut cur = owned_block(a)?;
-        let old = std::mem::take(&mut self.levels);
-        for lev in old {
-            let rho = jacobi_spectral_radius(&cur);
-            let strong = strength(&cur, self.opts.strength_threshold);
-            let (level, next) = make_level(cur, &strong, lev.agg, lev.n_agg, rho, &self.opts)?;
-            self.levels.push(level);
-            cur = next;
+        if self.ranks > 1 {
+            self.check_ranks(comm)?;
         }
-        let (coarse, n, nnz) = make_coarse(cur, &self.opts);
-        self.coarse = coarse;
-        self.coarse_n = n;
-        self.coarse_nnz = nnz;
+        let kept = self
+            .levels
+            .iter_mut()
+            .map(|l| (std::mem::take(&mut l.agg), l.n_agg))
+            .collect();
+        let fresh = if self.ranks == 1 {
+            Self::assemble(owned_block(a)?, &self.opts, &SerialComm, Some(kept))?
+        } else {
+            Self::assemble(a.clone(), &self.opts, comm, Some(kept))?
+        };
+        *self = fresh;
         Ok(())
+    }
+
+    /// A hierarchy over several ranks is used over as many.
+    fn check_ranks(&self, comm: &dyn Comm) -> Result<(), LinalgError> {
+        if comm.size() == self.ranks {
+            Ok(())
+        } else {
+            Err(LinalgError::Build(format!(
+                "AMG hierarchy built over {} ranks used over {}",
+                self.ranks,
+                comm.size()
+            )))
+        }
     }
 
     /// Cheapest reuse: the fine level takes the new matrix (its residuals and
     /// smoother weights become exact for it) while P and all coarse operators
     /// stay those of the matrix the hierarchy was built for. With a single
     /// level (tiny systems) this refactorises instead.
+    pub fn update_fine_matrix(&mut self, a: &CsrMatrix) -> Result<(), LinalgError> {
+        self.update_fine_matrix_in(a, &SerialComm)
+    }
+
     /// Like [`update_fine_matrix`](Self::update_fine_matrix), taking the matrix.
     pub fn update_fine_matrix_owned(&mut self, a: CsrMatrix) -> Result<(), LinalgError> {
+        self.update_fine_matrix_owned_in(a, &SerialComm)
+    }
+
+    /// Collective for a distributed hierarchy (a single-level one is
+    /// rebuilt): [`update_fine_matrix`](Self::update_fine_matrix) over
+    /// `comm`, bound to the new matrix's halo.
+    pub fn update_fine_matrix_in(
+        &mut self,
+        a: &CsrMatrix,
+        comm: &dyn Comm,
+    ) -> Result<(), LinalgError> {
+        if self.ranks == 1 {
+            return self.update_fine_matrix_owned_in(owned_block(a)?, &SerialComm);
+        }
+        self.update_fine_matrix_owned_in(a.clone(), comm)
+    }
+
+    /// Like [`update_fine_matrix_in`](Self::update_fine_matrix_in), taking
+    /// the matrix.
+    pub fn update_fine_matrix_owned_in(
+        &mut self,
+        a: CsrMatrix,
+        comm: &dyn Comm,
+    ) -> Result<(), LinalgError> {
         if a.n_rows != self.n() {
             return Err(size_error(self.n(), a.n_rows));
         }
+        let a = if self.ranks == 1 {
+            owned_block_owned(a)?
+        } else {
+            self.check_ranks(comm)?;
+            a
+        };
         match self.levels.first_mut() {
             Some(l0) => {
-                l0.a = owned_block_owned(a)?;
+                l0.a = a;
                 l0.smoother.rescale(&l0.a);
                 Ok(())
             }
             None => {
-                *self = Self::build_owned(a, &self.opts)?;
+                let comm: &dyn Comm = if self.ranks == 1 { &SerialComm } else { comm };
+                *self = Self::assemble(a, &self.opts, comm, None)?;
                 Ok(())
             }
         }
@@ -260,38 +417,22 @@ impl AmgPreconditioner {
     }
 
     /// The finest-level matrix the hierarchy holds, when it holds one (not
-    /// for a hierarchy that is a single dense LU).
+    /// for a hierarchy that is a single dense LU). A distributed hierarchy
+    /// holds this rank's rows with their halo columns.
     pub fn fine_matrix(&self) -> Option<&CsrMatrix> {
         match (self.levels.first(), &self.coarse) {
             (Some(l0), _) => Some(&l0.a),
-            (None, Coarse::Smooth(a, _)) => Some(a),
-            (None, Coarse::Lu(_)) => None,
+            (None, Coarse::Smooth(a, _, _)) => Some(a),
+            (None, Coarse::Lu(_) | Coarse::Gathered(_)) => None,
         }
     }
 
-    pub fn update_fine_matrix(&mut self, a: &CsrMatrix) -> Result<(), LinalgError> {
-        if a.n_rows != self.n() {
-            return Err(size_error(self.n(), a.n_rows));
-        }
-        match self.levels.first_mut() {
-            Some(l0) => {
-                l0.a = owned_block(a)?;
-                l0.smoother.rescale(&l0.a);
-                Ok(())
-            }
-            None => {
-                *self = Self::build(a, &self.opts)?;
-                Ok(())
-            }
-        }
-    }
-
-    /// Fine-level size.
+    /// Fine-level size (this rank's rows).
     pub fn n(&self) -> usize {
         self.levels.first().map_or(self.coarse_n, |l| l.a.n_rows)
     }
 
-    /// Sizes of all levels, finest first.
+    /// Sizes of all levels, finest first (this rank's rows).
     pub fn level_info(&self) -> Vec<LevelInfo> {
         let mut v: Vec<LevelInfo> = self
             .levels
@@ -321,14 +462,16 @@ impl AmgPreconditioner {
         &self.opts
     }
 
-    /// V-cycle on level `l`: x ≈ A_l⁻¹ b (x is overwritten).
-    fn cycle(&self, l: usize, b: &[f64], x: &mut [f64], work: &mut [Work]) {
+    /// V-cycle on level `l`: x ≈ A_l⁻¹ b (x, halo-extended, is overwritten).
+    fn cycle(&self, l: usize, b: &[f64], x: &mut [f64], work: &mut [Work], comm: &dyn Comm) {
         let Some(lev) = self.levels.get(l) else {
             match &self.coarse {
-                Coarse::Lu(lu) => lu.solve(b, x),
-                Coarse::Smooth(a, s) => {
+                Coarse::Lu(lu) => lu.solve(b, &mut x[..b.len()]),
+                Coarse::Gathered(g) => g.solve(comm, b, x),
+                Coarse::Smooth(a, s, plan) => {
                     let w = &mut work[0];
-                    s.smooth(a, b, x, &mut w.r, &mut w.d, 4, true);
+                    let halo = ghost_refresh(plan.as_ref(), comm, a.n_rows);
+                    s.smooth(a, b, x, &mut w.r, &mut w.d, 4, true, &halo);
                 }
             }
             return;
@@ -336,30 +479,78 @@ impl AmgPreconditioner {
         let (w, rest) = work.split_at_mut(1);
         let w = &mut w[0];
         let o = &self.opts;
+        let n = lev.a.n_rows;
+        let halo = ghost_refresh(lev.plan.as_ref(), comm, n);
         if o.pre_sweeps == 0 {
             x.fill(0.0);
         }
         lev.smoother
-            .smooth(&lev.a, b, x, &mut w.r, &mut w.d, o.pre_sweeps, true);
+            .smooth(&lev.a, b, x, &mut w.r, &mut w.d, o.pre_sweeps, true, &halo);
+        halo(x);
         lev.a.residual(b, x, &mut w.r);
         lev.r.matvec(&w.r, &mut w.bc);
-        self.cycle(l + 1, &w.bc, &mut w.xc, rest);
-        lev.p.matvec_add(&w.xc, x);
-        lev.smoother
-            .smooth(&lev.a, b, x, &mut w.r, &mut w.d, o.post_sweeps, false);
+        let nc = lev.n_agg;
+        let down = (!lev.down.peers.is_empty()).then_some(&lev.down);
+        if let Some(d) = down {
+            add_to_owners(d, comm, &mut w.bc);
+        }
+        self.cycle(l + 1, &w.bc[..nc], &mut w.xc, rest, comm);
+        if let Some(d) = down {
+            d.exchange(comm, &mut w.xc);
+        }
+        lev.p.matvec_add(&w.xc, &mut x[..n]);
+        lev.smoother.smooth(
+            &lev.a,
+            b,
+            x,
+            &mut w.r,
+            &mut w.d,
+            o.post_sweeps,
+            false,
+            &halo,
+        );
     }
 
-    /// Scratch sized for this hierarchy (the last entry serves the coarse
-    /// smoother fallback).
-    fn make_work(&self) -> Vec<Work> {
+    /// Columns (owned + ghosts) of level `l`'s operator.
+    fn cols(&self, l: usize) -> usize {
+        self.levels
+            .get(l)
+            .map_or(self.coarse_cols, |lev| lev.a.n_cols)
+    }
+
+    /// Whether `s` fits this hierarchy (the finest halo may change between
+    /// steps, so its size is checked too).
+    fn fits(&self, s: &Scratch) -> bool {
+        let x0 = if self.cols(0) == self.n() {
+            0
+        } else {
+            self.cols(0)
+        };
+        s.x0.len() == x0
+            && s.levels.len() == self.levels.len() + 1
+            && s.levels
+                .iter()
+                .zip(&self.levels)
+                .enumerate()
+                .all(|(l, (w, lev))| {
+                    w.r.len() == lev.a.n_rows
+                        && w.bc.len() == self.cols(l + 1)
+                        && w.xc.len() == self.cols(l + 1)
+                })
+    }
+
+    /// Scratch sized for this hierarchy (the last level entry serves the
+    /// coarse smoother fallback).
+    fn make_work(&self) -> Scratch {
         let mut v: Vec<Work> = self
             .levels
             .iter()
-            .map(|l| Work {
-                r: vec![0.0; l.a.n_rows],
-                d: vec![0.0; l.a.n_rows],
-                bc: vec![0.0; l.n_agg],
-                xc: vec![0.0; l.n_agg],
+            .enumerate()
+            .map(|(l, lev)| Work {
+                r: vec![0.0; lev.a.n_rows],
+                d: vec![0.0; lev.a.n_rows],
+                bc: vec![0.0; self.cols(l + 1)],
+                xc: vec![0.0; self.cols(l + 1)],
             })
             .collect();
         v.push(Work {
@@ -367,40 +558,98 @@ impl AmgPreconditioner {
             d: vec![0.0; self.coarse_n],
             ..Default::default()
         });
-        v
+        let x0 = if self.cols(0) == self.n() {
+            0
+        } else {
+            self.cols(0)
+        };
+        Scratch {
+            levels: v,
+            x0: vec![0.0; x0],
+        }
+    }
+}
+
+/// Refreshes the ghost entries of a level's halo-extended vector: through
+/// the solve's communicator on the finest level (`plan` None), through the
+/// level's own plan below. A plan with no peers (one rank) costs nothing.
+fn ghost_refresh<'a>(
+    plan: Option<&'a HaloPlan>,
+    comm: &'a dyn Comm,
+    n: usize,
+) -> impl Fn(&mut [f64]) + 'a {
+    move |x: &mut [f64]| match plan {
+        None => comm.exchange_halo(x, n),
+        Some(p) if p.peers.is_empty() => {}
+        Some(p) => p.exchange(comm, x),
     }
 }
 
 impl Preconditioner for AmgPreconditioner {
+    /// One V-cycle without communication: for a hierarchy on one rank (or
+    /// block-Jacobi). A distributed one needs [`apply_in`](Self::apply_in).
     fn apply(&self, r: &[f64], z: &mut [f64]) {
+        assert_eq!(
+            self.ranks, 1,
+            "a distributed AMG hierarchy is applied with apply_in and its communicator"
+        );
+        self.apply_in(r, z, &SerialComm);
+    }
+
+    fn apply_in(&self, r: &[f64], z: &mut [f64], comm: &dyn Comm) {
+        // A one-rank hierarchy never communicates, whatever comm is.
+        let comm: &dyn Comm = if self.ranks == 1 { &SerialComm } else { comm };
         // Poisoning only means another apply panicked mid-cycle; the scratch
         // is overwritten before use, so it is still fine to take.
         let mut guard = self.work.lock().unwrap_or_else(|e| e.into_inner());
-        let sizes_ok = guard.len() == self.levels.len() + 1
-            && guard
-                .iter()
-                .zip(&self.levels)
-                .all(|(w, l)| w.r.len() == l.a.n_rows && w.bc.len() == l.n_agg);
-        if !sizes_ok {
+        if !self.fits(&guard) {
             *guard = self.make_work();
         }
-        self.cycle(0, r, z, &mut guard);
+        let Scratch { levels, x0 } = &mut *guard;
+        if x0.is_empty() {
+            self.cycle(0, r, z, levels, comm);
+        } else {
+            self.cycle(0, r, x0, levels, comm);
+            z.copy_from_slice(&x0[..z.len()]);
+        }
     }
 }
 
+/// Strength of connection of a level: with the owners' diagonal of the
+/// ghost columns on several ranks, so couplings across ranks count.
+fn level_strength(a: &CsrMatrix, plan: &HaloPlan, opts: &AmgOptions, comm: &dyn Comm) -> Vec<bool> {
+    if comm.size() == 1 {
+        return strength(a, opts.strength_threshold);
+    }
+    let diag = plan.extend(comm, &a.diagonal());
+    strength_with(a, opts.strength_threshold, &diag[a.n_rows..])
+}
+
 /// Builds one level from its matrix and aggregates; returns it with the
-/// Galerkin coarse operator R A P.
+/// Galerkin coarse operator R A P (on several ranks with the coupling
+/// between them, see [`coarsen`]) and the coarse operator's halo. The
+/// level's own plan is set by the caller.
+#[allow(clippy::too_many_arguments)]
 fn make_level(
     a: CsrMatrix,
+    plan: &HaloPlan,
     strong: &[bool],
     agg: Vec<u32>,
     n_agg: usize,
     rho: f64,
     opts: &AmgOptions,
-) -> Result<(Level, CsrMatrix), LinalgError> {
-    let p = smoothed_prolongator(&a, strong, &agg, n_agg, opts.prolongation_weight, rho)?;
-    let r = p.transpose();
-    let ac = r.matmul(&a.matmul(&p)?)?;
+    comm: &dyn Comm,
+) -> Result<(Level, CsrMatrix, HaloPlan), LinalgError> {
+    let w = opts.prolongation_weight;
+    let (p, r, ac, down) = if comm.size() == 1 {
+        let p = smoothed_prolongator(&a, strong, &agg, n_agg, w, rho)?;
+        let r = p.transpose();
+        let ac = r.matmul(&a.matmul(&p)?)?;
+        (p, r, ac, HaloPlan::none(n_agg))
+    } else {
+        let c = coarsen(comm, plan, &a, strong, &agg, n_agg, w, rho)?;
+        (c.p, c.r, c.ac, c.plan)
+    };
     let smoother = Smoother::new(&a, opts.smoother, opts.chebyshev_degree, rho);
     Ok((
         Level {
@@ -410,32 +659,44 @@ fn make_level(
             r,
             agg,
             n_agg,
+            plan: None,
+            down: down.clone(),
         },
         ac,
+        down,
     ))
 }
 
-/// Coarsest level: dense LU if it factorises, smoothing otherwise.
-fn make_coarse(a: CsrMatrix, opts: &AmgOptions) -> (Coarse, usize, usize) {
-    let (n, nnz) = (a.n_rows, a.nnz());
+/// Coarsest level: dense LU if it factorises (of the gathered operator of
+/// all ranks when there are several), smoothing otherwise. `plan` is the
+/// level's halo (`None`: it is the finest level, whose halo is
+/// `fine_plan`).
+fn make_coarse(
+    a: CsrMatrix,
+    plan: Option<HaloPlan>,
+    fine_plan: &HaloPlan,
+    opts: &AmgOptions,
+    comm: &dyn Comm,
+) -> Result<Coarse, LinalgError> {
+    let n = comm.sum_usize(a.n_rows);
     // Dense LU is O(n³) in time and n² in memory: when coarsening stalls
     // early (a nearly diagonal matrix at a tiny time step, or max_levels)
     // the coarsest level can be large, and smoothing is the better
     // coarse "solve" beyond a few times max_coarse.
-    let lu = if n <= 4 * opts.max_coarse.max(100) {
-        DenseLu::new(&a).ok()
-    } else {
-        None
-    };
-    let coarse = match lu {
-        Some(lu) => Coarse::Lu(lu),
-        None => {
-            let rho = jacobi_spectral_radius(&a);
-            let s = Smoother::new(&a, opts.smoother, opts.chebyshev_degree, rho);
-            Coarse::Smooth(a, s)
+    let small = n <= 4 * opts.max_coarse.max(100);
+    if comm.size() == 1 {
+        if let Some(lu) = small.then(|| DenseLu::new(&a).ok()).flatten() {
+            return Ok(Coarse::Lu(lu));
         }
-    };
-    (coarse, n, nnz)
+    } else if small {
+        let here = plan.as_ref().unwrap_or(fine_plan);
+        if let Some(g) = GatheredLu::new(comm, &a, here)? {
+            return Ok(Coarse::Gathered(g));
+        }
+    }
+    let rho = comm.max_f64(jacobi_spectral_radius(&a));
+    let s = Smoother::new(&a, opts.smoother, opts.chebyshev_degree, rho);
+    Ok(Coarse::Smooth(a, s, plan))
 }
 
 /// `owned_block` for a matrix given by value: no copy when there are no
@@ -452,62 +713,4 @@ fn size_error(expected: usize, got: usize) -> LinalgError {
     LinalgError::Dimension(format!(
         "hierarchy built for {expected} unknowns, matrix has {got}"
     ))
-}
-
-/// When to renew a reused hierarchy: after each build (or refresh) the first
-/// solve's iteration count becomes the baseline; a later solve needing more
-/// than `factor` × baseline (and at least `slack` more) asks for a renewal.
-///
-/// Why iteration counts: they are the direct measure of preconditioner
-/// quality, cost nothing to observe, and a rebuild costs about as much as a
-/// few iterations, so renewing only on degradation is the cheap policy.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RebuildPolicy {
-    /// Degradation factor (see [`AmgOptions::rebuild_factor`]).
-    pub factor: f64,
-    /// Absolute slack in iterations, so that 2 → 4 iterations at tiny sizes
-    /// does not trigger rebuilds every step. Default 2.
-    pub slack: usize,
-    baseline: Option<usize>,
-    fresh: bool,
-}
-
-impl RebuildPolicy {
-    /// A policy with the given factor, slack 2, and no baseline yet (so the
-    /// first query asks for a build).
-    pub fn new(factor: f64) -> Self {
-        Self {
-            factor,
-            slack: 2,
-            baseline: None,
-            fresh: false,
-        }
-    }
-
-    /// Call right after building or refreshing the hierarchy.
-    pub fn note_build(&mut self) {
-        self.fresh = true;
-    }
-
-    /// Call after every solve with its iteration count.
-    pub fn observe(&mut self, iterations: usize) {
-        if self.fresh || self.baseline.is_none() {
-            self.baseline = Some(iterations);
-            self.fresh = false;
-        }
-    }
-
-    /// Iterations of the first solve after the last build, if known.
-    pub fn baseline(&self) -> Option<usize> {
-        self.baseline
-    }
-
-    /// Whether a solve that took `iterations` shows enough degradation to
-    /// renew the hierarchy before the next step.
-    pub fn degraded(&self, iterations: usize) -> bool {
-        match self.baseline {
-            None => true,
-            Some(b) => iterations > b + self.slack && iterations as f64 > self.factor * b as f64,
-        }
-    }
 }

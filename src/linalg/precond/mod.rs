@@ -8,12 +8,17 @@
 
 mod aggregation;
 pub mod amg;
+mod amg_dist;
 pub mod ilu0;
 pub mod jacobi;
+mod rebuild_policy;
 mod smoother;
 
-pub use amg::{AmgOptions, AmgPreconditioner, AmgReuse, LevelInfo, RebuildPolicy, SmootherKind};
+pub use amg::{AmgOptions, AmgPreconditioner, AmgReuse, LevelInfo, SmootherKind};
 pub use ilu0::Ilu0;
+pub use rebuild_policy::RebuildPolicy;
+
+use crate::parallel::Comm;
 pub use jacobi::Jacobi;
 
 /// An approximate inverse of the system matrix, applied to owned entries.
@@ -23,6 +28,16 @@ pub use jacobi::Jacobi;
 pub trait Preconditioner: Sync {
     /// z = M⁻¹ r, with `r.len() == z.len() ==` the matrix's `n_rows`.
     fn apply(&self, r: &[f64], z: &mut [f64]);
+
+    /// Like [`apply`](Self::apply), inside a Krylov solve over `comm`
+    /// (bound to the system's halo, see
+    /// [`HaloComm`](crate::parallel::HaloComm)). Local preconditioners
+    /// ignore it; a distributed AMG hierarchy exchanges halos and gathers
+    /// its coarse problem through it. Collective for those.
+    fn apply_in(&self, r: &[f64], z: &mut [f64], comm: &dyn Comm) {
+        let _ = comm;
+        self.apply(r, z);
+    }
 }
 
 /// No preconditioning: z = r.

@@ -89,8 +89,10 @@ impl Smoother {
     }
 
     /// Applies `sweeps` smoothing steps to A x = b. `zero_start` says x is 0
-    /// on entry (saves the first matvec). `r` and `d` are scratch of length
-    /// n_rows.
+    /// on entry (saves the first matvec). `x` is halo-extended (`a.n_cols`
+    /// long; only its owned part is updated) and `halo` refreshes its ghost
+    /// entries before each residual (a no-op on one rank). `r` and `d` are
+    /// scratch of length n_rows.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn smooth(
         &self,
@@ -101,19 +103,22 @@ impl Smoother {
         d: &mut [f64],
         sweeps: usize,
         mut zero_start: bool,
+        halo: &dyn Fn(&mut [f64]),
     ) {
+        let n = a.n_rows;
         for _ in 0..sweeps {
             match self.kind {
                 SmootherKind::Jacobi | SmootherKind::L1Jacobi => {
                     let w = &self.w;
                     if zero_start {
-                        par_update(x, |i, xi| *xi = w[i] * b[i]);
+                        par_update(&mut x[..n], |i, xi| *xi = w[i] * b[i]);
                     } else {
+                        halo(x);
                         a.residual(b, x, r);
-                        par_update(x, |i, xi| *xi += w[i] * r[i]);
+                        par_update(&mut x[..n], |i, xi| *xi += w[i] * r[i]);
                     }
                 }
-                SmootherKind::Chebyshev => self.chebyshev(a, b, x, r, d, zero_start),
+                SmootherKind::Chebyshev => self.chebyshev(a, b, x, r, d, zero_start, halo),
             }
             zero_start = false;
         }
@@ -121,6 +126,7 @@ impl Smoother {
 
     /// One Chebyshev polynomial (Saad, Iterative Methods, Alg. 12.1, with
     /// Jacobi scaling).
+    #[allow(clippy::too_many_arguments)]
     fn chebyshev(
         &self,
         a: &CsrMatrix,
@@ -129,7 +135,9 @@ impl Smoother {
         r: &mut [f64],
         d: &mut [f64],
         zero_start: bool,
+        halo: &dyn Fn(&mut [f64]),
     ) {
+        let n = a.n_rows;
         let w = &self.w;
         let theta = 0.5 * (self.hi + self.lo);
         let delta = 0.5 * (self.hi - self.lo);
@@ -137,21 +145,23 @@ impl Smoother {
         let mut rho = 1.0 / sigma;
         if zero_start {
             // x holds stale data: "zero start" means we define it as 0.
-            par_update(x, |_, xi| *xi = 0.0);
+            par_update(&mut x[..n], |_, xi| *xi = 0.0);
             par_update(d, |i, di| *di = w[i] * b[i] / theta);
         } else {
+            halo(x);
             a.residual(b, x, r);
             par_update(d, |i, di| *di = w[i] * r[i] / theta);
         }
         for _ in 1..self.degree {
-            par_update(x, |i, xi| *xi += d[i]);
+            par_update(&mut x[..n], |i, xi| *xi += d[i]);
+            halo(x);
             a.residual(b, x, r);
             let rho_new = 1.0 / (2.0 * sigma - rho);
             let (c1, c2) = (rho_new * rho, 2.0 * rho_new / delta);
             par_update(d, |i, di| *di = c1 * *di + c2 * w[i] * r[i]);
             rho = rho_new;
         }
-        par_update(x, |i, xi| *xi += d[i]);
+        par_update(&mut x[..n], |i, xi| *xi += d[i]);
     }
 }
 
@@ -171,9 +181,22 @@ pub(crate) fn inverse_diagonal(a: &CsrMatrix) -> Vec<f64> {
 
 /// Power-iteration estimate of ρ(D⁻¹A), shared by the smoother and the
 /// prolongator smoothing of a level (one estimate, not two: 20 matvecs each).
+/// Halo columns of a rank's rows are skipped: the estimate is that of the
+/// owned block (callers take the largest over ranks), which needs no
+/// communication per power step.
 pub(crate) fn jacobi_spectral_radius(a: &CsrMatrix) -> f64 {
     let inv_d = inverse_diagonal(a);
-    spectral_radius(a.n_rows, |x, y| {
-        par_update(y, |i, yi| *yi = a.row_dot(i, x) * inv_d[i]);
+    let n = a.n_rows;
+    spectral_radius(n, |x, y| {
+        par_update(y, |i, yi| {
+            let (c, v) = a.row(i);
+            let mut s = 0.0;
+            for (&j, &aij) in c.iter().zip(v) {
+                if (j as usize) < n {
+                    s += aij * x[j as usize];
+                }
+            }
+            *yi = s * inv_d[i];
+        });
     })
 }
