@@ -57,10 +57,14 @@ fn main() -> ExitCode {
             "mpi_halo_ghosts_match_owners".into(),
             agree(&comm, checks::halo_ghosts_match_owners(&comm)),
         ));
-        for kind in [LocalPc::Jacobi, LocalPc::Ilu0] {
+        for kind in [LocalPc::Jacobi, LocalPc::Ilu0, LocalPc::Amg] {
             let name = format!("mpi_dist_bicgstab_{kind:?}_matches_serial").to_lowercase();
             results.push((name, agree(&comm, dist_solve(&comm, kind))));
         }
+        results.push((
+            "mpi_coarse_lu_failure_agrees".into(),
+            agree(&comm, checks::coarse_lu_failure_agrees(&comm)),
+        ));
     }
     report(&comm, &results)
 }

@@ -8,6 +8,7 @@
 mod checks;
 
 use checks::{agree, LocalPc};
+use mpsbem::linalg::testmat::{perturbed_lattice, Cloud};
 use mpsbem::parallel::{Comm, SerialComm, ThreadComm};
 
 fn on_ranks(p: usize, check: impl Fn(&dyn Comm) -> checks::Check + Sync) {
@@ -38,10 +39,11 @@ fn halo_ghosts_equal_their_owners_values() {
 }
 
 /// Distributed BiCGSTAB against serial on a 60 x 20 lattice (1200
-/// unknowns), block Jacobi and block ILU(0). Prints iteration counts.
+/// unknowns), block Jacobi, block ILU(0) and distributed AMG (two levels
+/// here: the coarse problem is gathered). Prints iteration counts.
 #[test]
 fn distributed_bicgstab_matches_serial_within_bound() {
-    for kind in [LocalPc::Jacobi, LocalPc::Ilu0] {
+    for kind in [LocalPc::Jacobi, LocalPc::Ilu0, LocalPc::Amg] {
         let serial =
             checks::dist_bicgstab_matches_serial(&SerialComm, 60, 20, kind).expect("serial");
         let mut line = format!("{kind:?}: serial {} its", serial.serial_iterations);
@@ -139,5 +141,56 @@ fn three_d_migration_and_halo() {
                 "3D, {p} ranks: no ghosts"
             );
         }
+    }
+}
+
+/// Iterations of one count on every rank (checked), or the failure.
+fn iterations_on<const D: usize>(p: usize, c: &Cloud<D>, block: bool) -> usize {
+    let out = ThreadComm::run(p, |comm| {
+        let its = checks::amg_iterations(comm, c, block);
+        // Every rank reduces, failed or not (NaN then fails the check).
+        let k = its.as_ref().map_or(f64::NAN, |&k| k as f64);
+        let same = comm.max_f64(k) == comm.min_f64(k);
+        (its, same)
+    });
+    let (its, same) = out.into_iter().next().expect("rank 0");
+    let its = its.expect("solve");
+    assert!(same, "ranks disagree on the iteration count");
+    its
+}
+
+/// The point of the distributed hierarchy (issue 5): with the coupling
+/// between ranks kept on every level and a global coarsest solve, 2 and 3
+/// ranks need at most 1.5 times the one-rank iterations (measured: the
+/// same counts here, 6 against 5 on a 3D 50x25x25 lattice), where
+/// block-Jacobi AMG (printed for comparison) needs 3 to 6 times as many.
+/// PPE-like matrices of 20000 (2D) and 16000 (3D) unknowns, tolerance
+/// 1e-6.
+#[test]
+fn distributed_amg_iterations_stay_near_one_rank() {
+    let c2 = perturbed_lattice([200, 100], 0.2, 11);
+    let c3 = perturbed_lattice([40, 20, 20], 0.2, 11);
+    let cases: [(&str, Box<dyn Fn(usize, bool) -> usize>); 2] = [
+        ("2D 200x100", Box::new(|p, b| iterations_on(p, &c2, b))),
+        ("3D 40x20x20", Box::new(|p, b| iterations_on(p, &c3, b))),
+    ];
+    for (name, its) in cases {
+        let one = its(1, false);
+        for p in [2, 3] {
+            let (dist, block) = (its(p, false), its(p, true));
+            println!("{name}: 1 rank {one}, {p} ranks {dist} (block AMG {block})");
+            assert!(
+                2 * dist <= 3 * one,
+                "{name}: {dist} iterations on {p} ranks, more than 1.5 x {one} on one"
+            );
+        }
+    }
+}
+
+#[test]
+fn coarse_factorisation_failure_is_the_same_on_every_rank() {
+    checks::coarse_lu_failure_agrees(&SerialComm).expect("serial");
+    for p in [2, 3] {
+        on_ranks(p, checks::coarse_lu_failure_agrees);
     }
 }

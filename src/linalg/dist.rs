@@ -10,10 +10,13 @@
 //! ([`HaloComm`]) makes it the distributed solver, and the serial path is
 //! the same code as before (no extra indirection, nothing to measure away).
 //!
-//! Preconditioners are local: [`Jacobi`](super::Jacobi) and
-//! [`Ilu0`](super::Ilu0) skip halo columns already (block Jacobi,
-//! block-Jacobi ILU(0)), and [`AmgPreconditioner`](super::AmgPreconditioner)
-//! builds its hierarchy on [`owned_block`] (block-Jacobi AMG).
+//! [`Jacobi`](super::Jacobi) and [`Ilu0`](super::Ilu0) are local: they
+//! skip halo columns (block Jacobi, block-Jacobi ILU(0)).
+//! [`AmgPreconditioner::build`](super::AmgPreconditioner::build) is local
+//! too (block-Jacobi AMG on [`owned_block`]), while
+//! [`build_in`](super::AmgPreconditioner::build_in), which the PPE solver
+//! uses, builds one hierarchy coupled across ranks, whose iteration count
+//! stays that of one rank.
 
 use std::collections::HashMap;
 

@@ -12,8 +12,10 @@
 use mpsbem::dim::Vector;
 use mpsbem::linalg::dist::{dist_bicgstab, local_rows};
 use mpsbem::linalg::testmat::{perturbed_lattice, Cloud, Lcg, PpeParams};
-use mpsbem::linalg::{bicgstab, CsrMatrix, Ilu0, Jacobi, KrylovOptions, Preconditioner};
-use mpsbem::parallel::{balanced_slabs, migrate, Comm, HaloPlan, SerialComm, SlabLayout};
+use mpsbem::linalg::{
+    bicgstab, AmgOptions, AmgPreconditioner, CsrMatrix, Ilu0, Jacobi, KrylovOptions, Preconditioner,
+};
+use mpsbem::parallel::{balanced_slabs, migrate, Comm, HaloComm, HaloPlan, SerialComm, SlabLayout};
 use mpsbem::particles::Particles;
 
 pub type Check = Result<String, String>;
@@ -311,17 +313,26 @@ fn two(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-/// Which local preconditioner a distributed solve uses.
+/// Which preconditioner a distributed solve uses: a local one (block
+/// Jacobi, block ILU(0)) or the distributed AMG hierarchy of the PPE
+/// solver (coupled across ranks, coarsest level solved globally).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LocalPc {
     Jacobi,
     Ilu0,
+    Amg,
 }
 
-fn make_pc(a: &CsrMatrix, kind: LocalPc) -> Box<dyn Preconditioner> {
+/// `comm` is bound to the halo of `a` (or serial): AMG's setup is
+/// collective.
+fn make_pc(a: &CsrMatrix, kind: LocalPc, comm: &dyn Comm) -> Box<dyn Preconditioner> {
     match kind {
         LocalPc::Jacobi => Box::new(Jacobi::new(a).expect("PPE diagonal is positive")),
         LocalPc::Ilu0 => Box::new(Ilu0::new(a).expect("PPE pivots are positive")),
+        LocalPc::Amg => Box::new(
+            AmgPreconditioner::build_in(a, &AmgOptions::default(), comm)
+                .expect("AMG setup of a PPE matrix"),
+        ),
     }
 }
 
@@ -410,7 +421,7 @@ pub fn dist_bicgstab_matches_serial(
     let d = distribute(comm, &c, &a, &b, prm.re)?;
     let (owned, plan, a_loc, b_loc) = (d.owned, d.plan, d.a, d.b);
     let mut x_loc = vec![0.0; owned.len()];
-    let pc = make_pc(&a_loc, kind);
+    let pc = make_pc(&a_loc, kind, &HaloComm::new(comm, &plan));
     let st = dist_bicgstab(&a_loc, &plan, &b_loc, &mut x_loc, pc.as_ref(), &opts, comm);
     if !st.converged {
         return Err(format!("distributed solve did not converge: {st:?}"));
@@ -428,7 +439,7 @@ pub fn dist_bicgstab_matches_serial(
     comm.sum_f64_slice(&mut x);
 
     let mut xs = vec![0.0; n];
-    let pcs = make_pc(&a, kind);
+    let pcs = make_pc(&a, kind, &SerialComm);
     let ss = bicgstab(&a, &b, &mut xs, pcs.as_ref(), &opts, &SerialComm);
     if !ss.converged {
         return Err(format!("serial solve did not converge: {ss:?}"));
@@ -458,4 +469,77 @@ pub fn dist_bicgstab_matches_serial(
         max_diff,
         bound,
     })
+}
+
+/// BiCGSTAB iterations to 1e-6 (the solver's default) on the PPE-like
+/// matrix of `c`, its rows dealt to the ranks of `comm` by slab, with the
+/// distributed AMG hierarchy (`block`: false) or block-Jacobi AMG (each
+/// rank's hierarchy on its owned block, `block`: true). Every rank returns
+/// the same count.
+pub fn amg_iterations<const D: usize>(
+    comm: &dyn Comm,
+    c: &Cloud<D>,
+    block: bool,
+) -> Result<usize, String> {
+    let prm = PpeParams::default();
+    let a = c.ppe_matrix(&prm).map_err(|e| format!("assembly: {e}"))?;
+    let b = c.rhs(3);
+    let s = distribute(comm, c, &a, &b, prm.re)?;
+    let halo = HaloComm::new(comm, &s.plan);
+    let opts = AmgOptions::default();
+    let pc = if block {
+        AmgPreconditioner::build(&s.a, &opts)
+    } else {
+        AmgPreconditioner::build_in(&s.a, &opts, &halo)
+    }
+    .map_err(|e| format!("AMG setup: {e}"))?;
+    let mut x = vec![0.0; s.b.len()];
+    let k = KrylovOptions {
+        rel_tol: 1e-6,
+        max_iter: 1000,
+    };
+    let st = dist_bicgstab(&s.a, &s.plan, &s.b, &mut x, &pc, &k, comm);
+    if !st.converged {
+        return Err(format!("did not converge: {st:?}"));
+    }
+    Ok(st.iterations)
+}
+
+/// A coarsest operator that cannot be factorised (a 200-unknown system,
+/// small enough to be the coarsest level itself, with one row emptied, so
+/// elimination meets an exact zero pivot): every rank must take the same
+/// fallback (smoothing, which keeps the matrix) as one rank does, and the
+/// intact system must be factorised on every rank. A rank that decided
+/// alone would leave the others waiting in a collective.
+pub fn coarse_lu_failure_agrees(comm: &dyn Comm) -> Check {
+    let c = cloud(20, 10);
+    let prm = PpeParams::default();
+    let a = c.ppe_matrix(&prm).map_err(|e| format!("assembly: {e}"))?;
+    let emptied = CsrMatrix::from_rows(a.n_rows, a.n_cols, |i, cols, vals| {
+        if i != 37 {
+            let (c, v) = a.row(i);
+            cols.extend_from_slice(c);
+            vals.extend_from_slice(v);
+        }
+    })
+    .map_err(|e| format!("{e}"))?;
+    let b = c.rhs(3);
+    for (m, want_lu) in [(&a, true), (&emptied, false)] {
+        let s = distribute(comm, &c, m, &b, prm.re)?;
+        let halo = HaloComm::new(comm, &s.plan);
+        let h = AmgPreconditioner::build_in(&s.a, &AmgOptions::default(), &halo)
+            .map_err(|e| format!("setup: {e}"))?;
+        if h.level_info().len() != 1 {
+            return Err(format!("{} levels for 200 unknowns", h.level_info().len()));
+        }
+        // Only the LU drops the matrix; the smoothing fallback keeps it.
+        let lu = h.fine_matrix().is_none();
+        if comm.any(lu) != !comm.any(!lu) {
+            return Err("ranks took different coarse solvers".into());
+        }
+        if lu != want_lu {
+            return Err(format!("coarse LU used: {lu}, expected {want_lu}"));
+        }
+    }
+    Ok("intact coarse level factorised, singular one smoothed, on every rank".into())
 }

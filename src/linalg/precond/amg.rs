@@ -24,8 +24,43 @@
 //! points, stay out of every aggregate (zero row of P), and the smoother
 //! solves them exactly.
 //!
-//! In a multi-rank run the hierarchy is built on the owned block only
-//! (halo columns dropped): block-AMG, still a valid preconditioner.
+//! ## On several ranks
+//!
+//! [`AmgPreconditioner::build_in`] builds one hierarchy over all ranks
+//! (applied through [`Preconditioner::apply_in`], collective). Each rank
+//! aggregates only its owned points, so aggregates never cross a rank
+//! boundary and aggregation needs no communication; everything else is the
+//! serial algorithm on the global matrix (see [`amg_dist`](super::amg_dist)):
+//! strength of connection reads the owners' diagonal of ghost columns, P is
+//! smoothed with the whole rows (a row reaches the aggregates of other
+//! ranks it is coupled to), R A P is completed by exchanging P's ghost rows
+//! and the coarse rows owned elsewhere, and every residual of the cycle
+//! uses the halo-exchanged iterate. When the global coarse size is at most
+//! `max_coarse`, the coarsest operator is gathered onto every rank and
+//! factorised there (≤ 4 `max_coarse` rows: ≤ 20 MB, one all-gather of
+//! that many values per cycle), so the coarse correction is global. If
+//! that factorisation fails it fails on every rank alike (same matrix,
+//! plus a vote), and every rank falls back to smoothing as one rank does.
+//!
+//! Why (issue 5; `examples/dist_krylov_iterations`, 2D 400x200 PPE-like
+//! matrix, BiCGSTAB to 1e-6, iterations on 1 / 2 / 3 ranks):
+//! - block-Jacobi AMG, each rank's hierarchy on its owned block (the
+//!   previous design): 6 / 35 / 50;
+//! - aggregates and P kept on their rank (interface couplings lumped into
+//!   the filtered diagonal), Galerkin coupling and global coarse LU:
+//!   6 / 22 / 28 — the basis functions at the interface are then
+//!   unsmoothed aggregates, and the whole cycle converges at that rate;
+//! - P smoothed across ranks (this design): 6 / 7 / 7, and 7 up to 8 ranks.
+//!
+//! Not built: a fine-level-only coupling plus a global coarse solve keeps
+//! the intermediate levels block-Jacobi, which the second row shows is
+//! where the iterations are lost; overlapping Schwarz needs the ghosts'
+//! rows of A, which no rank assembles, and a coarse space on top.
+//!
+//! Cost per cycle and level: two halo exchanges on the level (residual,
+//! post-smoothing), one for restriction (contributions to other ranks'
+//! aggregates go to their owners) and one for prolongation. On one rank
+//! none of it runs: the serial hierarchy is the same code, bit for bit.
 
 use std::sync::Mutex;
 
