@@ -168,22 +168,19 @@ fn iterations_on<const D: usize>(p: usize, c: &Cloud<D>, block: bool) -> usize {
 /// 1e-6.
 #[test]
 fn distributed_amg_iterations_stay_near_one_rank() {
-    let c2 = perturbed_lattice([200, 100], 0.2, 11);
-    let c3 = perturbed_lattice([40, 20, 20], 0.2, 11);
-    let cases: [(&str, Box<dyn Fn(usize, bool) -> usize>); 2] = [
-        ("2D 200x100", Box::new(|p, b| iterations_on(p, &c2, b))),
-        ("3D 40x20x20", Box::new(|p, b| iterations_on(p, &c3, b))),
-    ];
-    for (name, its) in cases {
-        let one = its(1, false);
-        for p in [2, 3] {
-            let (dist, block) = (its(p, false), its(p, true));
-            println!("{name}: 1 rank {one}, {p} ranks {dist} (block AMG {block})");
-            assert!(
-                2 * dist <= 3 * one,
-                "{name}: {dist} iterations on {p} ranks, more than 1.5 x {one} on one"
-            );
-        }
+    near_one_rank("2D 200x100", &perturbed_lattice([200, 100], 0.2, 11));
+    near_one_rank("3D 40x20x20", &perturbed_lattice([40, 20, 20], 0.2, 11));
+}
+
+fn near_one_rank<const D: usize>(name: &str, c: &Cloud<D>) {
+    let one = iterations_on(1, c, false);
+    for p in [2, 3] {
+        let (dist, block) = (iterations_on(p, c, false), iterations_on(p, c, true));
+        println!("{name}: 1 rank {one}, {p} ranks {dist} (block AMG {block})");
+        assert!(
+            2 * dist <= 3 * one,
+            "{name}: {dist} iterations on {p} ranks, more than 1.5 x {one} on one"
+        );
     }
 }
 

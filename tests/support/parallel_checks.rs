@@ -534,7 +534,8 @@ pub fn coarse_lu_failure_agrees(comm: &dyn Comm) -> Check {
         }
         // Only the LU drops the matrix; the smoothing fallback keeps it.
         let lu = h.fine_matrix().is_none();
-        if comm.any(lu) != !comm.any(!lu) {
+        let (some_lu, some_smooth) = (comm.any(lu), comm.any(!lu));
+        if some_lu && some_smooth {
             return Err("ranks took different coarse solvers".into());
         }
         if lu != want_lu {
