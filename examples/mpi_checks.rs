@@ -65,6 +65,10 @@ fn main() -> ExitCode {
             "mpi_coarse_lu_failure_agrees".into(),
             agree(&comm, checks::coarse_lu_failure_agrees(&comm)),
         ));
+        results.push((
+            "mpi_setup_failure_agrees".into(),
+            agree(&comm, checks::setup_failure_agrees(&comm)),
+        ));
     }
     report(&comm, &results)
 }

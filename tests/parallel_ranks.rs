@@ -191,3 +191,10 @@ fn coarse_factorisation_failure_is_the_same_on_every_rank() {
         on_ranks(p, checks::coarse_lu_failure_agrees);
     }
 }
+
+#[test]
+fn preconditioner_setup_failure_is_shared_by_every_rank() {
+    for p in [2, 3] {
+        on_ranks(p, checks::setup_failure_agrees);
+    }
+}

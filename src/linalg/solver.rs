@@ -107,11 +107,11 @@ impl PpeSolver {
         match self.opts.preconditioner {
             PreconditionerKind::None => Ok(per_step(bicgstab(a, b, x, &Identity, &k, comm))),
             PreconditionerKind::Jacobi => {
-                let pc = Jacobi::new(a)?;
+                let pc = agreed(comm, Jacobi::new(a))?;
                 Ok(per_step(bicgstab(a, b, x, &pc, &k, comm)))
             }
             PreconditionerKind::Ilu0 => {
-                let pc = Ilu0::new(a)?;
+                let pc = agreed(comm, Ilu0::new(a))?;
                 Ok(per_step(bicgstab(a, b, x, &pc, &k, comm)))
             }
             PreconditionerKind::Amg => self.solve_amg(Fine::Borrowed(a), b, x, comm),
@@ -155,16 +155,9 @@ impl PpeSolver {
         // the old one is decided by all ranks together, and a setup error on
         // one rank is an error on all (none goes on into a solve alone).
         let fits = !comm.any(self.amg.as_ref().is_none_or(|h| h.n() != n));
-        let res = self.set_up(a, fits, comm);
-        let failed_somewhere = comm.any(res.is_err());
+        let res = agreed(comm, self.set_up(a, fits, comm));
         let (setup, borrowed) = match res {
-            Ok(v) if !failed_somewhere => v,
-            Ok(_) => {
-                self.amg = None;
-                return Err(LinalgError::Build(
-                    "AMG setup failed on another rank".into(),
-                ));
-            }
+            Ok(v) => v,
             Err(e) => {
                 self.amg = None;
                 return Err(e);
@@ -187,7 +180,7 @@ impl PpeSolver {
         if !stats.converged && setup == Setup::Reused {
             // The stale hierarchy failed: rebuild and continue from the
             // current x (at least as good a warm start as the old one).
-            let fresh = AmgPreconditioner::build_in(m, &self.opts.amg, comm)?;
+            let fresh = agreed(comm, AmgPreconditioner::build_in(m, &self.opts.amg, comm))?;
             let again = bicgstab(m, b, x, &fresh, &k, comm);
             self.amg = Some(fresh);
             self.policy.note_build();
@@ -237,6 +230,18 @@ impl PpeSolver {
                 (Setup::Built, None)
             }
         })
+    }
+}
+
+/// A setup result that every rank shares: an error on any rank is an error
+/// on all (its own message where it happened), so no rank goes on alone
+/// into the collective Krylov solve while another has stopped.
+fn agreed<T>(comm: &dyn Comm, r: Result<T, LinalgError>) -> Result<T, LinalgError> {
+    match (comm.any(r.is_err()), r) {
+        (false, r) | (true, r @ Err(_)) => r,
+        (true, Ok(_)) => Err(LinalgError::Build(
+            "preconditioner setup failed on another rank".into(),
+        )),
     }
 }
 

@@ -13,7 +13,8 @@ use mpsbem::dim::Vector;
 use mpsbem::linalg::dist::{dist_bicgstab, local_rows};
 use mpsbem::linalg::testmat::{perturbed_lattice, Cloud, Lcg, PpeParams};
 use mpsbem::linalg::{
-    bicgstab, AmgOptions, AmgPreconditioner, CsrMatrix, Ilu0, Jacobi, KrylovOptions, Preconditioner,
+    bicgstab, AmgOptions, AmgPreconditioner, CsrMatrix, Ilu0, Jacobi, KrylovOptions, PpeSolver,
+    Preconditioner, PreconditionerKind, SolverOptions,
 };
 use mpsbem::parallel::{balanced_slabs, migrate, Comm, HaloComm, HaloPlan, SerialComm, SlabLayout};
 use mpsbem::particles::Particles;
@@ -543,4 +544,44 @@ pub fn coarse_lu_failure_agrees(comm: &dyn Comm) -> Check {
         }
     }
     Ok("intact coarse level factorised, singular one smoothed, on every rank".into())
+}
+
+/// A preconditioner setup that fails on one rank only (a row without its
+/// diagonal, so block Jacobi cannot be built there) must fail the PPE
+/// solve on every rank, each returning an error rather than one rank
+/// stopping while the others wait in the Krylov solve's reductions.
+pub fn setup_failure_agrees(comm: &dyn Comm) -> Check {
+    let c = cloud(30, 10);
+    let prm = PpeParams::default();
+    let a = c.ppe_matrix(&prm).map_err(|e| format!("assembly: {e}"))?;
+    // The last point is in the last rank's slab.
+    let bad = a.n_rows - 1;
+    let broken = CsrMatrix::from_rows(a.n_rows, a.n_cols, |i, cols, vals| {
+        let (c, v) = a.row(i);
+        for (&j, &x) in c.iter().zip(v) {
+            if !(i == bad && j as usize == bad) {
+                cols.push(j);
+                vals.push(x);
+            }
+        }
+    })
+    .map_err(|e| format!("{e}"))?;
+    let b = c.rhs(3);
+    let s = distribute(comm, &c, &broken, &b, prm.re)?;
+    let halo = HaloComm::new(comm, &s.plan);
+    let opts = SolverOptions {
+        preconditioner: PreconditionerKind::Jacobi,
+        ..SolverOptions::default()
+    };
+    let mut x = vec![0.0; s.b.len()];
+    let r = PpeSolver::new(opts).solve(&s.a, &s.b, &mut x, &halo);
+    // Reduced on every rank before deciding (a short-circuit would skip the
+    // collective on some ranks only).
+    let all_failed = !comm.any(r.is_ok());
+    if !all_failed {
+        return Err(format!(
+            "setup failure not shared by every rank: here {r:?}"
+        ));
+    }
+    Ok("a zero diagonal on one rank fails the solve on every rank".into())
 }
