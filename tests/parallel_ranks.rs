@@ -198,3 +198,10 @@ fn preconditioner_setup_failure_is_shared_by_every_rank() {
         on_ranks(p, checks::setup_failure_agrees);
     }
 }
+
+#[test]
+fn distributed_refresh_repeats_the_build() {
+    for p in [1, 2, 3] {
+        on_ranks(p, checks::refresh_repeats_build);
+    }
+}

@@ -585,3 +585,35 @@ pub fn setup_failure_agrees(comm: &dyn Comm) -> Check {
     }
     Ok("a zero diagonal on one rank fails the solve on every rank".into())
 }
+
+/// A distributed hierarchy refreshed with the matrix it was built for
+/// keeps its aggregates, so it must be the same hierarchy: the solve with
+/// it repeats the solve with the fresh one bit for bit.
+pub fn refresh_repeats_build(comm: &dyn Comm) -> Check {
+    let c = cloud(60, 20);
+    let prm = PpeParams::default();
+    let a = c.ppe_matrix(&prm).map_err(|e| format!("assembly: {e}"))?;
+    let b = c.rhs(3);
+    let s = distribute(comm, &c, &a, &b, prm.re)?;
+    let halo = HaloComm::new(comm, &s.plan);
+    let opts = AmgOptions::default();
+    let fresh = AmgPreconditioner::build_in(&s.a, &opts, &halo).map_err(|e| format!("{e}"))?;
+    let mut kept = AmgPreconditioner::build_in(&s.a, &opts, &halo).map_err(|e| format!("{e}"))?;
+    kept.refresh_in(&s.a, &halo)
+        .map_err(|e| format!("refresh: {e}"))?;
+    let k = KrylovOptions {
+        rel_tol: 1e-8,
+        max_iter: 200,
+    };
+    let mut x1 = vec![0.0; s.b.len()];
+    let mut x2 = vec![0.0; s.b.len()];
+    let s1 = dist_bicgstab(&s.a, &s.plan, &s.b, &mut x1, &fresh, &k, comm);
+    let s2 = dist_bicgstab(&s.a, &s.plan, &s.b, &mut x2, &kept, &k, comm);
+    if !s1.converged || s1 != s2 || x1 != x2 {
+        return Err(format!(
+            "fresh {s1:?} vs refreshed {s2:?}, solutions equal: {}",
+            x1 == x2
+        ));
+    }
+    Ok(format!("{} iterations with either", s1.iterations))
+}

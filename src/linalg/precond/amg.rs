@@ -27,10 +27,10 @@
 //! ## On several ranks
 //!
 //! [`AmgPreconditioner::build_in`] builds one hierarchy over all ranks
-//! (applied through [`Preconditioner::apply_in`], collective). Each rank
+//! (applied through [`Preconditioner::apply_in`](super::Preconditioner::apply_in), collective). Each rank
 //! aggregates only its owned points, so aggregates never cross a rank
 //! boundary and aggregation needs no communication; everything else is the
-//! serial algorithm on the global matrix (see [`amg_dist`](super::amg_dist)):
+//! serial algorithm on the global matrix (see `amg_dist.rs`):
 //! strength of connection reads the owners' diagonal of ghost columns, P is
 //! smoothed with the whole rows (a row reaches the aggregates of other
 //! ranks it is coupled to), R A P is completed by exchanging P's ghost rows
@@ -67,9 +67,8 @@ use std::sync::Mutex;
 use serde::{Deserialize, Serialize};
 
 use super::aggregation::{aggregate, smoothed_prolongator, strength, strength_with};
-use super::amg_dist::{add_to_owners, coarsen, level_plan, GatheredLu};
+use super::amg_dist::{coarsen, level_plan, GatheredLu};
 use super::smoother::{jacobi_spectral_radius, Smoother};
-use super::Preconditioner;
 use crate::linalg::csr::CsrMatrix;
 use crate::linalg::dense_lu::DenseLu;
 use crate::linalg::dist::owned_block;
@@ -77,6 +76,10 @@ use crate::linalg::LinalgError;
 use crate::parallel::{Comm, HaloPlan, SerialComm};
 
 pub use super::smoother::SmootherKind;
+
+mod cycle;
+
+use cycle::Scratch;
 
 /// What [`PpeSolver`](crate::linalg::PpeSolver) does when a reused hierarchy
 /// has degraded.
@@ -187,25 +190,6 @@ enum Coarse {
     Smooth(CsrMatrix, Smoother, Option<HaloPlan>),
 }
 
-/// Scratch vectors of one level: r, d of the level's size; bc and xc of
-/// the next coarser level's halo-extended size.
-#[derive(Debug, Default)]
-struct Work {
-    r: Vec<f64>,
-    d: Vec<f64>,
-    bc: Vec<f64>,
-    xc: Vec<f64>,
-}
-
-/// All scratch of a cycle: per level, and the halo-extended finest iterate
-/// (empty when the finest level has no ghosts: the cycle then works in the
-/// caller's output).
-#[derive(Debug, Default)]
-struct Scratch {
-    levels: Vec<Work>,
-    x0: Vec<f64>,
-}
-
 /// Size and fill of one level, for logs and benchmarks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct LevelInfo {
@@ -213,7 +197,7 @@ pub struct LevelInfo {
     pub nnz: usize,
 }
 
-/// A built SA-AMG hierarchy, usable as a [`Preconditioner`].
+/// A built SA-AMG hierarchy, usable as a [`Preconditioner`](super::Preconditioner).
 #[derive(Debug)]
 pub struct AmgPreconditioner {
     levels: Vec<Level>,
@@ -247,7 +231,7 @@ impl AmgPreconditioner {
     /// columns numbered as the halo that `comm` is bound to, see
     /// [`HaloComm`](crate::parallel::HaloComm)), keeping the coupling
     /// between ranks on every level and solving the coarsest globally.
-    /// Apply it with [`apply_in`](Preconditioner::apply_in) over the same
+    /// Apply it with [`apply_in`](super::Preconditioner::apply_in) over the same
     /// ranks. On one rank this is [`build`](Self::build).
     pub fn build_in(
         a: &CsrMatrix,
@@ -495,158 +479,6 @@ impl AmgPreconditioner {
     /// The options the hierarchy was built with.
     pub fn options(&self) -> &AmgOptions {
         &self.opts
-    }
-
-    /// V-cycle on level `l`: x ≈ A_l⁻¹ b (x, halo-extended, is overwritten).
-    fn cycle(&self, l: usize, b: &[f64], x: &mut [f64], work: &mut [Work], comm: &dyn Comm) {
-        let Some(lev) = self.levels.get(l) else {
-            match &self.coarse {
-                Coarse::Lu(lu) => lu.solve(b, &mut x[..b.len()]),
-                Coarse::Gathered(g) => g.solve(comm, b, x),
-                Coarse::Smooth(a, s, plan) => {
-                    let w = &mut work[0];
-                    let halo = ghost_refresh(plan.as_ref(), comm, a.n_rows);
-                    s.smooth(a, b, x, &mut w.r, &mut w.d, 4, true, &halo);
-                }
-            }
-            return;
-        };
-        let (w, rest) = work.split_at_mut(1);
-        let w = &mut w[0];
-        let o = &self.opts;
-        let n = lev.a.n_rows;
-        let halo = ghost_refresh(lev.plan.as_ref(), comm, n);
-        if o.pre_sweeps == 0 {
-            x.fill(0.0);
-        }
-        lev.smoother
-            .smooth(&lev.a, b, x, &mut w.r, &mut w.d, o.pre_sweeps, true, &halo);
-        halo(x);
-        lev.a.residual(b, x, &mut w.r);
-        lev.r.matvec(&w.r, &mut w.bc);
-        let nc = lev.n_agg;
-        let down = (!lev.down.peers.is_empty()).then_some(&lev.down);
-        if let Some(d) = down {
-            add_to_owners(d, comm, &mut w.bc);
-        }
-        self.cycle(l + 1, &w.bc[..nc], &mut w.xc, rest, comm);
-        if let Some(d) = down {
-            d.exchange(comm, &mut w.xc);
-        }
-        lev.p.matvec_add(&w.xc, &mut x[..n]);
-        lev.smoother.smooth(
-            &lev.a,
-            b,
-            x,
-            &mut w.r,
-            &mut w.d,
-            o.post_sweeps,
-            false,
-            &halo,
-        );
-    }
-
-    /// Columns (owned + ghosts) of level `l`'s operator.
-    fn cols(&self, l: usize) -> usize {
-        self.levels
-            .get(l)
-            .map_or(self.coarse_cols, |lev| lev.a.n_cols)
-    }
-
-    /// Whether `s` fits this hierarchy (the finest halo may change between
-    /// steps, so its size is checked too).
-    fn fits(&self, s: &Scratch) -> bool {
-        let x0 = if self.cols(0) == self.n() {
-            0
-        } else {
-            self.cols(0)
-        };
-        s.x0.len() == x0
-            && s.levels.len() == self.levels.len() + 1
-            && s.levels
-                .iter()
-                .zip(&self.levels)
-                .enumerate()
-                .all(|(l, (w, lev))| {
-                    w.r.len() == lev.a.n_rows
-                        && w.bc.len() == self.cols(l + 1)
-                        && w.xc.len() == self.cols(l + 1)
-                })
-    }
-
-    /// Scratch sized for this hierarchy (the last level entry serves the
-    /// coarse smoother fallback).
-    fn make_work(&self) -> Scratch {
-        let mut v: Vec<Work> = self
-            .levels
-            .iter()
-            .enumerate()
-            .map(|(l, lev)| Work {
-                r: vec![0.0; lev.a.n_rows],
-                d: vec![0.0; lev.a.n_rows],
-                bc: vec![0.0; self.cols(l + 1)],
-                xc: vec![0.0; self.cols(l + 1)],
-            })
-            .collect();
-        v.push(Work {
-            r: vec![0.0; self.coarse_n],
-            d: vec![0.0; self.coarse_n],
-            ..Default::default()
-        });
-        let x0 = if self.cols(0) == self.n() {
-            0
-        } else {
-            self.cols(0)
-        };
-        Scratch {
-            levels: v,
-            x0: vec![0.0; x0],
-        }
-    }
-}
-
-/// Refreshes the ghost entries of a level's halo-extended vector: through
-/// the solve's communicator on the finest level (`plan` None), through the
-/// level's own plan below. A plan with no peers (one rank) costs nothing.
-fn ghost_refresh<'a>(
-    plan: Option<&'a HaloPlan>,
-    comm: &'a dyn Comm,
-    n: usize,
-) -> impl Fn(&mut [f64]) + 'a {
-    move |x: &mut [f64]| match plan {
-        None => comm.exchange_halo(x, n),
-        Some(p) if p.peers.is_empty() => {}
-        Some(p) => p.exchange(comm, x),
-    }
-}
-
-impl Preconditioner for AmgPreconditioner {
-    /// One V-cycle without communication: for a hierarchy on one rank (or
-    /// block-Jacobi). A distributed one needs [`apply_in`](Self::apply_in).
-    fn apply(&self, r: &[f64], z: &mut [f64]) {
-        assert_eq!(
-            self.ranks, 1,
-            "a distributed AMG hierarchy is applied with apply_in and its communicator"
-        );
-        self.apply_in(r, z, &SerialComm);
-    }
-
-    fn apply_in(&self, r: &[f64], z: &mut [f64], comm: &dyn Comm) {
-        // A one-rank hierarchy never communicates, whatever comm is.
-        let comm: &dyn Comm = if self.ranks == 1 { &SerialComm } else { comm };
-        // Poisoning only means another apply panicked mid-cycle; the scratch
-        // is overwritten before use, so it is still fine to take.
-        let mut guard = self.work.lock().unwrap_or_else(|e| e.into_inner());
-        if !self.fits(&guard) {
-            *guard = self.make_work();
-        }
-        let Scratch { levels, x0 } = &mut *guard;
-        if x0.is_empty() {
-            self.cycle(0, r, z, levels, comm);
-        } else {
-            self.cycle(0, r, x0, levels, comm);
-            z.copy_from_slice(&x0[..z.len()]);
-        }
     }
 }
 

@@ -10,7 +10,7 @@
 /// few iterations, so renewing only on degradation is the cheap policy.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RebuildPolicy {
-    /// Degradation factor (see [`AmgOptions::rebuild_factor`]).
+    /// Degradation factor (see [`AmgOptions::rebuild_factor`](super::AmgOptions::rebuild_factor)).
     pub factor: f64,
     /// Absolute slack in iterations, so that 2 → 4 iterations at tiny sizes
     /// does not trigger rebuilds every step. Default 2.
