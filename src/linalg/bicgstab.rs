@@ -142,7 +142,7 @@ pub fn bicgstab(
             }
             rho_prev = rho;
             // z = p̂ = M⁻¹ p
-            pc.apply(&p, &mut z[..n]);
+            pc.apply_in(&p, &mut z[..n], comm);
             comm.exchange_halo(&mut z, n);
             a.matvec(&z, &mut v);
             let r0v = super::reduce::dot(&r0, &v, comm);
@@ -168,7 +168,7 @@ pub fn bicgstab(
                 break;
             }
             // z = ŝ = M⁻¹ s
-            pc.apply(&r, &mut z[..n]);
+            pc.apply_in(&r, &mut z[..n], comm);
             comm.exchange_halo(&mut z, n);
             a.matvec(&z, &mut t);
             let [ts, tt] = map_reduce::<2, _>(n, comm, |rg, acc| {

@@ -18,28 +18,68 @@
 //!   Galerkin products, smoothers and the coarse LU;
 //! - [`AmgPreconditioner::build`]: everything from scratch.
 //!
-//! [`RebuildPolicy`] decides when the old hierarchy has degraded enough.
+//! [`RebuildPolicy`](super::RebuildPolicy) decides when the old hierarchy has degraded enough.
 //!
 //! Dirichlet (free-surface) rows have no off-diagonals: they are isolated
 //! points, stay out of every aggregate (zero row of P), and the smoother
 //! solves them exactly.
 //!
-//! In a multi-rank run the hierarchy is built on the owned block only
-//! (halo columns dropped): block-AMG, still a valid preconditioner.
+//! ## On several ranks
+//!
+//! [`AmgPreconditioner::build_in`] builds one hierarchy over all ranks
+//! (applied through [`Preconditioner::apply_in`](super::Preconditioner::apply_in), collective). Each rank
+//! aggregates only its owned points, so aggregates never cross a rank
+//! boundary and aggregation needs no communication; everything else is the
+//! serial algorithm on the global matrix (see `amg_dist.rs`):
+//! strength of connection reads the owners' diagonal of ghost columns, P is
+//! smoothed with the whole rows (a row reaches the aggregates of other
+//! ranks it is coupled to), R A P is completed by exchanging P's ghost rows
+//! and the coarse rows owned elsewhere, and every residual of the cycle
+//! uses the halo-exchanged iterate. When the global coarse size is at most
+//! `max_coarse`, the coarsest operator is gathered onto every rank and
+//! factorised there (≤ 4 `max_coarse` rows: ≤ 20 MB, one all-gather of
+//! that many values per cycle), so the coarse correction is global. If
+//! that factorisation fails it fails on every rank alike (same matrix,
+//! plus a vote), and every rank falls back to smoothing as one rank does.
+//!
+//! Why (issue 5; `examples/dist_krylov_iterations`, 2D 400x200 PPE-like
+//! matrix, BiCGSTAB to 1e-6, iterations on 1 / 2 / 3 ranks):
+//! - block-Jacobi AMG, each rank's hierarchy on its owned block (the
+//!   previous design): 6 / 35 / 50;
+//! - aggregates and P kept on their rank (interface couplings lumped into
+//!   the filtered diagonal), Galerkin coupling and global coarse LU:
+//!   6 / 22 / 28 — the basis functions at the interface are then
+//!   unsmoothed aggregates, and the whole cycle converges at that rate;
+//! - P smoothed across ranks (this design): 6 / 7 / 7, and 7 up to 8 ranks.
+//!
+//! Not built: a fine-level-only coupling plus a global coarse solve keeps
+//! the intermediate levels block-Jacobi, which the second row shows is
+//! where the iterations are lost; overlapping Schwarz needs the ghosts'
+//! rows of A, which no rank assembles, and a coarse space on top.
+//!
+//! Cost per cycle and level: two halo exchanges on the level (residual,
+//! post-smoothing), one for restriction (contributions to other ranks'
+//! aggregates go to their owners) and one for prolongation. On one rank
+//! none of it runs: the serial hierarchy is the same code, bit for bit.
 
 use std::sync::Mutex;
 
 use serde::{Deserialize, Serialize};
 
-use super::aggregation::{aggregate, smoothed_prolongator, strength};
+use super::aggregation::{aggregate, smoothed_prolongator, strength, strength_with};
+use super::amg_dist::{coarsen, level_plan, GatheredLu};
 use super::smoother::{jacobi_spectral_radius, Smoother};
-use super::Preconditioner;
 use crate::linalg::csr::CsrMatrix;
 use crate::linalg::dense_lu::DenseLu;
 use crate::linalg::dist::owned_block;
 use crate::linalg::LinalgError;
+use crate::parallel::{Comm, HaloPlan, SerialComm};
 
 pub use super::smoother::SmootherKind;
+
+mod cycle;
+
+use cycle::Scratch;
 
 /// What [`PpeSolver`](crate::linalg::PpeSolver) does when a reused hierarchy
 /// has degraded.
@@ -89,7 +129,7 @@ pub struct AmgOptions {
     pub prolongation_weight: f64,
     /// A reused hierarchy is renewed when a solve needs more than this
     /// factor times the iterations of the first solve after the last build.
-    /// Default 1.5 (see [`RebuildPolicy`]).
+    /// Default 1.5 (see [`RebuildPolicy`](super::RebuildPolicy)).
     pub rebuild_factor: f64,
     /// How to renew a degraded hierarchy. Default Rebuild: a refresh costs
     /// as much as a rebuild (aggregation is the cheap part; the eigenvalue
@@ -118,34 +158,36 @@ impl Default for AmgOptions {
 /// One level that has a coarser level below it.
 #[derive(Debug, Clone)]
 struct Level {
+    /// This rank's rows; columns owned then ghosts (`plan`'s layout).
     a: CsrMatrix,
     smoother: Smoother,
-    /// Prolongator n x n_coarse and its transpose (restriction), stored
-    /// explicitly so both directions are row-parallel matvecs.
+    /// Prolongator n x n_coarse (owned by owned: aggregates stay on their
+    /// rank) and its transpose (restriction), stored explicitly so both
+    /// directions are row-parallel matvecs.
     p: CsrMatrix,
     r: CsrMatrix,
     /// Aggregate of each point (kept for [`AmgPreconditioner::refresh`]).
     agg: Vec<u32>,
     n_agg: usize,
+    /// Halo of `a`'s ghost columns; `None` on the finest level, whose halo
+    /// is renewed every step and comes with the communicator of the solve.
+    plan: Option<HaloPlan>,
+    /// Halo of the next coarser level, whose ghost unknowns are columns of
+    /// P and rows of R (no peers on one rank).
+    down: HaloPlan,
 }
 
 /// The coarsest level.
 #[derive(Debug, Clone)]
 enum Coarse {
     Lu(DenseLu),
+    /// Several ranks: the coarsest operator of all of them, factorised on
+    /// every rank.
+    Gathered(GatheredLu),
     /// The LU failed (singular coarse operator, e.g. a fluid island with no
-    /// free surface): fall back to smoothing, still a valid preconditioner.
-    Smooth(CsrMatrix, Smoother),
-}
-
-/// Scratch vectors of one level: r, d of the level's size; bc, xc of the
-/// next coarser size.
-#[derive(Debug, Default)]
-struct Work {
-    r: Vec<f64>,
-    d: Vec<f64>,
-    bc: Vec<f64>,
-    xc: Vec<f64>,
+    /// free surface) or the level is too large for it: fall back to
+    /// smoothing, still a valid preconditioner. The plan as in [`Level`].
+    Smooth(CsrMatrix, Smoother, Option<HaloPlan>),
 }
 
 /// Size and fill of one level, for logs and benchmarks.
@@ -155,19 +197,25 @@ pub struct LevelInfo {
     pub nnz: usize,
 }
 
-/// A built SA-AMG hierarchy, usable as a [`Preconditioner`].
+/// A built SA-AMG hierarchy, usable as a [`Preconditioner`](super::Preconditioner).
 #[derive(Debug)]
 pub struct AmgPreconditioner {
     levels: Vec<Level>,
     coarse: Coarse,
     coarse_n: usize,
     coarse_nnz: usize,
+    /// Columns (owned + ghosts) of the coarsest operator.
+    coarse_cols: usize,
+    /// Ranks the hierarchy spans: 1 for a serial or block-Jacobi one, which
+    /// never communicates.
+    ranks: usize,
     opts: AmgOptions,
-    work: Mutex<Vec<Work>>,
+    work: Mutex<Scratch>,
 }
 
 impl AmgPreconditioner {
-    /// Builds the hierarchy for `a` (owned block if `a` has halo columns).
+    /// Builds the hierarchy for `a` (owned block if `a` has halo columns:
+    /// block-Jacobi AMG, no communication).
     pub fn build(a: &CsrMatrix, opts: &AmgOptions) -> Result<Self, LinalgError> {
         Self::build_owned(owned_block(a)?, opts)
     }
@@ -176,29 +224,102 @@ impl AmgPreconditioner {
     /// halo columns becomes the finest level as it is, so the PPE matrix is
     /// held once (see [`fine_matrix`](Self::fine_matrix)), not twice.
     pub fn build_owned(a: CsrMatrix, opts: &AmgOptions) -> Result<Self, LinalgError> {
-        let mut cur = owned_block_owned(a)?;
-        let mut levels = Vec::new();
-        while cur.n_rows > opts.max_coarse && levels.len() + 1 < opts.max_levels.max(1) {
-            let strong = strength(&cur, opts.strength_threshold);
-            let (agg, n_agg) = aggregate(&cur, &strong);
-            // Stop when coarsening stalls: a level that barely shrinks costs a
-            // full sweep and buys nothing.
-            if n_agg == 0 || n_agg * 10 > cur.n_rows * 9 {
-                break;
-            }
-            let rho = jacobi_spectral_radius(&cur);
-            let (level, next) = make_level(cur, &strong, agg, n_agg, rho, opts)?;
-            levels.push(level);
-            cur = next;
+        Self::assemble(owned_block_owned(a)?, opts, &SerialComm, None)
+    }
+
+    /// Collective: the hierarchy of a distributed matrix (this rank's rows,
+    /// columns numbered as the halo that `comm` is bound to, see
+    /// [`HaloComm`](crate::parallel::HaloComm)), keeping the coupling
+    /// between ranks on every level and solving the coarsest globally.
+    /// Apply it with [`apply_in`](super::Preconditioner::apply_in) over the same
+    /// ranks. On one rank this is [`build`](Self::build).
+    pub fn build_in(
+        a: &CsrMatrix,
+        opts: &AmgOptions,
+        comm: &dyn Comm,
+    ) -> Result<Self, LinalgError> {
+        if comm.size() == 1 {
+            return Self::build(a, opts);
         }
-        let (coarse, coarse_n, coarse_nnz) = make_coarse(cur, opts);
+        Self::assemble(a.clone(), opts, comm, None)
+    }
+
+    /// Like [`build_in`](Self::build_in), taking the matrix (it becomes the
+    /// finest level, halo columns included).
+    pub fn build_owned_in(
+        a: CsrMatrix,
+        opts: &AmgOptions,
+        comm: &dyn Comm,
+    ) -> Result<Self, LinalgError> {
+        if comm.size() == 1 {
+            return Self::build_owned(a, opts);
+        }
+        Self::assemble(a, opts, comm, None)
+    }
+
+    /// The levels from the finest matrix `a` down; `kept` gives every
+    /// level's aggregates (a refresh) instead of aggregating anew. Every
+    /// decision that shapes the hierarchy (another level or not) is taken on
+    /// global counts, so all ranks build the same number of levels.
+    fn assemble(
+        a: CsrMatrix,
+        opts: &AmgOptions,
+        comm: &dyn Comm,
+        kept: Option<Vec<(Vec<u32>, usize)>>,
+    ) -> Result<Self, LinalgError> {
+        let fine_plan = level_plan(comm, &a)?;
+        let mut kept = kept.map(Vec::into_iter);
+        let mut cur = a;
+        let mut plan: Option<HaloPlan> = None;
+        let mut levels = Vec::new();
+        loop {
+            let (strong, agg, n_agg) = match kept.as_mut() {
+                Some(it) => match it.next() {
+                    Some((agg, n_agg)) => {
+                        let here = plan.as_ref().unwrap_or(&fine_plan);
+                        (level_strength(&cur, here, opts, comm), agg, n_agg)
+                    }
+                    None => break,
+                },
+                None => {
+                    let n = comm.sum_usize(cur.n_rows);
+                    if n <= opts.max_coarse || levels.len() + 1 >= opts.max_levels.max(1) {
+                        break;
+                    }
+                    let strong =
+                        level_strength(&cur, plan.as_ref().unwrap_or(&fine_plan), opts, comm);
+                    let (agg, n_agg) = aggregate(&cur, &strong);
+                    // Stop when coarsening stalls: a level that barely
+                    // shrinks costs a full sweep and buys nothing.
+                    let n_agg_all = comm.sum_usize(n_agg);
+                    if n_agg_all == 0 || n_agg_all * 10 > n * 9 {
+                        break;
+                    }
+                    (strong, agg, n_agg)
+                }
+            };
+            let rho = comm.max_f64(jacobi_spectral_radius(&cur));
+            let here = plan.as_ref().unwrap_or(&fine_plan);
+            let (level, next, next_plan) =
+                make_level(cur, here, &strong, agg, n_agg, rho, opts, comm)?;
+            levels.push(Level {
+                plan: plan.take(),
+                ..level
+            });
+            cur = next;
+            plan = Some(next_plan);
+        }
+        let (coarse_n, coarse_nnz, coarse_cols) = (cur.n_rows, cur.nnz(), cur.n_cols);
+        let coarse = make_coarse(cur, plan, &fine_plan, opts, comm)?;
         Ok(Self {
             levels,
             coarse,
             coarse_n,
             coarse_nnz,
+            coarse_cols,
+            ranks: comm.size(),
             opts: opts.clone(),
-            work: Mutex::new(Vec::new()),
+            work: Mutex::new(Scratch::default()),
         })
     }
 
@@ -206,42 +327,97 @@ impl AmgPreconditioner {
     /// LU for a new matrix of the same size, keeping every level's
     /// aggregates (no strength/aggregation pass).
     pub fn refresh(&mut self, a: &CsrMatrix) -> Result<(), LinalgError> {
+        self.refresh_in(a, &SerialComm)
+    }
+
+    /// Collective for a distributed hierarchy: [`refresh`](Self::refresh)
+    /// over `comm` (bound to the new matrix's halo).
+    pub fn refresh_in(&mut self, a: &CsrMatrix, comm: &dyn Comm) -> Result<(), LinalgError> {
         if a.n_rows != self.n() {
             return Err(size_error(self.n(), a.n_rows));
         }
-        let mut cur = owned_block(a)?;
-        let old = std::mem::take(&mut self.levels);
-        for lev in old {
-            let rho = jacobi_spectral_radius(&cur);
-            let strong = strength(&cur, self.opts.strength_threshold);
-            let (level, next) = make_level(cur, &strong, lev.agg, lev.n_agg, rho, &self.opts)?;
-            self.levels.push(level);
-            cur = next;
+        if self.ranks > 1 {
+            self.check_ranks(comm)?;
         }
-        let (coarse, n, nnz) = make_coarse(cur, &self.opts);
-        self.coarse = coarse;
-        self.coarse_n = n;
-        self.coarse_nnz = nnz;
+        let kept = self
+            .levels
+            .iter_mut()
+            .map(|l| (std::mem::take(&mut l.agg), l.n_agg))
+            .collect();
+        let fresh = if self.ranks == 1 {
+            Self::assemble(owned_block(a)?, &self.opts, &SerialComm, Some(kept))?
+        } else {
+            Self::assemble(a.clone(), &self.opts, comm, Some(kept))?
+        };
+        *self = fresh;
         Ok(())
+    }
+
+    /// A hierarchy over several ranks is used over as many.
+    fn check_ranks(&self, comm: &dyn Comm) -> Result<(), LinalgError> {
+        if comm.size() == self.ranks {
+            Ok(())
+        } else {
+            Err(LinalgError::Build(format!(
+                "AMG hierarchy built over {} ranks used over {}",
+                self.ranks,
+                comm.size()
+            )))
+        }
     }
 
     /// Cheapest reuse: the fine level takes the new matrix (its residuals and
     /// smoother weights become exact for it) while P and all coarse operators
     /// stay those of the matrix the hierarchy was built for. With a single
     /// level (tiny systems) this refactorises instead.
+    pub fn update_fine_matrix(&mut self, a: &CsrMatrix) -> Result<(), LinalgError> {
+        self.update_fine_matrix_in(a, &SerialComm)
+    }
+
     /// Like [`update_fine_matrix`](Self::update_fine_matrix), taking the matrix.
     pub fn update_fine_matrix_owned(&mut self, a: CsrMatrix) -> Result<(), LinalgError> {
+        self.update_fine_matrix_owned_in(a, &SerialComm)
+    }
+
+    /// Collective for a distributed hierarchy (a single-level one is
+    /// rebuilt): [`update_fine_matrix`](Self::update_fine_matrix) over
+    /// `comm`, bound to the new matrix's halo.
+    pub fn update_fine_matrix_in(
+        &mut self,
+        a: &CsrMatrix,
+        comm: &dyn Comm,
+    ) -> Result<(), LinalgError> {
+        if self.ranks == 1 {
+            return self.update_fine_matrix_owned_in(owned_block(a)?, &SerialComm);
+        }
+        self.update_fine_matrix_owned_in(a.clone(), comm)
+    }
+
+    /// Like [`update_fine_matrix_in`](Self::update_fine_matrix_in), taking
+    /// the matrix.
+    pub fn update_fine_matrix_owned_in(
+        &mut self,
+        a: CsrMatrix,
+        comm: &dyn Comm,
+    ) -> Result<(), LinalgError> {
         if a.n_rows != self.n() {
             return Err(size_error(self.n(), a.n_rows));
         }
+        let a = if self.ranks == 1 {
+            owned_block_owned(a)?
+        } else {
+            self.check_ranks(comm)?;
+            a
+        };
         match self.levels.first_mut() {
             Some(l0) => {
-                l0.a = owned_block_owned(a)?;
+                l0.a = a;
                 l0.smoother.rescale(&l0.a);
                 Ok(())
             }
             None => {
-                *self = Self::build_owned(a, &self.opts)?;
+                let comm: &dyn Comm = if self.ranks == 1 { &SerialComm } else { comm };
+                *self = Self::assemble(a, &self.opts, comm, None)?;
                 Ok(())
             }
         }
@@ -261,38 +437,22 @@ impl AmgPreconditioner {
     }
 
     /// The finest-level matrix the hierarchy holds, when it holds one (not
-    /// for a hierarchy that is a single dense LU).
+    /// for a hierarchy that is a single dense LU). A distributed hierarchy
+    /// holds this rank's rows with their halo columns.
     pub fn fine_matrix(&self) -> Option<&CsrMatrix> {
         match (self.levels.first(), &self.coarse) {
             (Some(l0), _) => Some(&l0.a),
-            (None, Coarse::Smooth(a, _)) => Some(a),
-            (None, Coarse::Lu(_)) => None,
+            (None, Coarse::Smooth(a, _, _)) => Some(a),
+            (None, Coarse::Lu(_) | Coarse::Gathered(_)) => None,
         }
     }
 
-    pub fn update_fine_matrix(&mut self, a: &CsrMatrix) -> Result<(), LinalgError> {
-        if a.n_rows != self.n() {
-            return Err(size_error(self.n(), a.n_rows));
-        }
-        match self.levels.first_mut() {
-            Some(l0) => {
-                l0.a = owned_block(a)?;
-                l0.smoother.rescale(&l0.a);
-                Ok(())
-            }
-            None => {
-                *self = Self::build(a, &self.opts)?;
-                Ok(())
-            }
-        }
-    }
-
-    /// Fine-level size.
+    /// Fine-level size (this rank's rows).
     pub fn n(&self) -> usize {
         self.levels.first().map_or(self.coarse_n, |l| l.a.n_rows)
     }
 
-    /// Sizes of all levels, finest first.
+    /// Sizes of all levels, finest first (this rank's rows).
     pub fn level_info(&self) -> Vec<LevelInfo> {
         let mut v: Vec<LevelInfo> = self
             .levels
@@ -321,93 +481,43 @@ impl AmgPreconditioner {
     pub fn options(&self) -> &AmgOptions {
         &self.opts
     }
-
-    /// V-cycle on level `l`: x ≈ A_l⁻¹ b (x is overwritten).
-    fn cycle(&self, l: usize, b: &[f64], x: &mut [f64], work: &mut [Work]) {
-        let Some(lev) = self.levels.get(l) else {
-            match &self.coarse {
-                Coarse::Lu(lu) => lu.solve(b, x),
-                Coarse::Smooth(a, s) => {
-                    let w = &mut work[0];
-                    s.smooth(a, b, x, &mut w.r, &mut w.d, 4, true);
-                }
-            }
-            return;
-        };
-        let (w, rest) = work.split_at_mut(1);
-        let w = &mut w[0];
-        let o = &self.opts;
-        if o.pre_sweeps == 0 {
-            x.fill(0.0);
-        }
-        lev.smoother
-            .smooth(&lev.a, b, x, &mut w.r, &mut w.d, o.pre_sweeps, true);
-        lev.a.residual(b, x, &mut w.r);
-        lev.r.matvec(&w.r, &mut w.bc);
-        self.cycle(l + 1, &w.bc, &mut w.xc, rest);
-        lev.p.matvec_add(&w.xc, x);
-        lev.smoother
-            .smooth(&lev.a, b, x, &mut w.r, &mut w.d, o.post_sweeps, false);
-    }
-
-    /// Scratch sized for this hierarchy (the last entry serves the coarse
-    /// smoother fallback).
-    fn make_work(&self) -> Vec<Work> {
-        // Only Chebyshev reads the direction vector `d`: with Jacobi it
-        // would be a dead fine-level vector.
-        let d_len = |n: usize| match self.opts.smoother {
-            SmootherKind::Chebyshev => n,
-            SmootherKind::Jacobi | SmootherKind::L1Jacobi => 0,
-        };
-        let mut v: Vec<Work> = self
-            .levels
-            .iter()
-            .map(|l| Work {
-                r: vec![0.0; l.a.n_rows],
-                d: vec![0.0; d_len(l.a.n_rows)],
-                bc: vec![0.0; l.n_agg],
-                xc: vec![0.0; l.n_agg],
-            })
-            .collect();
-        v.push(Work {
-            r: vec![0.0; self.coarse_n],
-            d: vec![0.0; d_len(self.coarse_n)],
-            ..Default::default()
-        });
-        v
-    }
 }
 
-impl Preconditioner for AmgPreconditioner {
-    fn apply(&self, r: &[f64], z: &mut [f64]) {
-        // Poisoning only means another apply panicked mid-cycle; the scratch
-        // is overwritten before use, so it is still fine to take.
-        let mut guard = self.work.lock().unwrap_or_else(|e| e.into_inner());
-        let sizes_ok = guard.len() == self.levels.len() + 1
-            && guard
-                .iter()
-                .zip(&self.levels)
-                .all(|(w, l)| w.r.len() == l.a.n_rows && w.bc.len() == l.n_agg);
-        if !sizes_ok {
-            *guard = self.make_work();
-        }
-        self.cycle(0, r, z, &mut guard);
+/// Strength of connection of a level: with the owners' diagonal of the
+/// ghost columns on several ranks, so couplings across ranks count.
+fn level_strength(a: &CsrMatrix, plan: &HaloPlan, opts: &AmgOptions, comm: &dyn Comm) -> Vec<bool> {
+    if comm.size() == 1 {
+        return strength(a, opts.strength_threshold);
     }
+    let diag = plan.extend(comm, &a.diagonal());
+    strength_with(a, opts.strength_threshold, &diag[a.n_rows..])
 }
 
 /// Builds one level from its matrix and aggregates; returns it with the
-/// Galerkin coarse operator R A P.
+/// Galerkin coarse operator R A P (on several ranks with the coupling
+/// between them, see [`coarsen`]) and the coarse operator's halo. The
+/// level's own plan is set by the caller.
+#[allow(clippy::too_many_arguments)]
 fn make_level(
     a: CsrMatrix,
+    plan: &HaloPlan,
     strong: &[bool],
     agg: Vec<u32>,
     n_agg: usize,
     rho: f64,
     opts: &AmgOptions,
-) -> Result<(Level, CsrMatrix), LinalgError> {
-    let p = smoothed_prolongator(&a, strong, &agg, n_agg, opts.prolongation_weight, rho)?;
-    let r = p.transpose();
-    let ac = CsrMatrix::galerkin(&r, &a, &p)?;
+    comm: &dyn Comm,
+) -> Result<(Level, CsrMatrix, HaloPlan), LinalgError> {
+    let w = opts.prolongation_weight;
+    let (p, r, ac, down) = if comm.size() == 1 {
+        let p = smoothed_prolongator(&a, strong, &agg, n_agg, w, rho)?;
+        let r = p.transpose();
+        let ac = CsrMatrix::galerkin(&r, &a, &p)?;
+        (p, r, ac, HaloPlan::none(n_agg))
+    } else {
+        let c = coarsen(comm, plan, &a, strong, &agg, n_agg, w, rho)?;
+        (c.p, c.r, c.ac, c.plan)
+    };
     let smoother = Smoother::new(&a, opts.smoother, opts.chebyshev_degree, rho);
     Ok((
         Level {
@@ -417,32 +527,44 @@ fn make_level(
             r,
             agg,
             n_agg,
+            plan: None,
+            down: down.clone(),
         },
         ac,
+        down,
     ))
 }
 
-/// Coarsest level: dense LU if it factorises, smoothing otherwise.
-fn make_coarse(a: CsrMatrix, opts: &AmgOptions) -> (Coarse, usize, usize) {
-    let (n, nnz) = (a.n_rows, a.nnz());
+/// Coarsest level: dense LU if it factorises (of the gathered operator of
+/// all ranks when there are several), smoothing otherwise. `plan` is the
+/// level's halo (`None`: it is the finest level, whose halo is
+/// `fine_plan`).
+fn make_coarse(
+    a: CsrMatrix,
+    plan: Option<HaloPlan>,
+    fine_plan: &HaloPlan,
+    opts: &AmgOptions,
+    comm: &dyn Comm,
+) -> Result<Coarse, LinalgError> {
+    let n = comm.sum_usize(a.n_rows);
     // Dense LU is O(n³) in time and n² in memory: when coarsening stalls
     // early (a nearly diagonal matrix at a tiny time step, or max_levels)
     // the coarsest level can be large, and smoothing is the better
     // coarse "solve" beyond a few times max_coarse.
-    let lu = if n <= 4 * opts.max_coarse.max(100) {
-        DenseLu::new(&a).ok()
-    } else {
-        None
-    };
-    let coarse = match lu {
-        Some(lu) => Coarse::Lu(lu),
-        None => {
-            let rho = jacobi_spectral_radius(&a);
-            let s = Smoother::new(&a, opts.smoother, opts.chebyshev_degree, rho);
-            Coarse::Smooth(a, s)
+    let small = n <= 4 * opts.max_coarse.max(100);
+    if comm.size() == 1 {
+        if let Some(lu) = small.then(|| DenseLu::new(&a).ok()).flatten() {
+            return Ok(Coarse::Lu(lu));
         }
-    };
-    (coarse, n, nnz)
+    } else if small {
+        let here = plan.as_ref().unwrap_or(fine_plan);
+        if let Some(g) = GatheredLu::new(comm, &a, here)? {
+            return Ok(Coarse::Gathered(g));
+        }
+    }
+    let rho = comm.max_f64(jacobi_spectral_radius(&a));
+    let s = Smoother::new(&a, opts.smoother, opts.chebyshev_degree, rho);
+    Ok(Coarse::Smooth(a, s, plan))
 }
 
 /// `owned_block` for a matrix given by value: no copy when there are no
@@ -459,62 +581,4 @@ fn size_error(expected: usize, got: usize) -> LinalgError {
     LinalgError::Dimension(format!(
         "hierarchy built for {expected} unknowns, matrix has {got}"
     ))
-}
-
-/// When to renew a reused hierarchy: after each build (or refresh) the first
-/// solve's iteration count becomes the baseline; a later solve needing more
-/// than `factor` × baseline (and at least `slack` more) asks for a renewal.
-///
-/// Why iteration counts: they are the direct measure of preconditioner
-/// quality, cost nothing to observe, and a rebuild costs about as much as a
-/// few iterations, so renewing only on degradation is the cheap policy.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RebuildPolicy {
-    /// Degradation factor (see [`AmgOptions::rebuild_factor`]).
-    pub factor: f64,
-    /// Absolute slack in iterations, so that 2 → 4 iterations at tiny sizes
-    /// does not trigger rebuilds every step. Default 2.
-    pub slack: usize,
-    baseline: Option<usize>,
-    fresh: bool,
-}
-
-impl RebuildPolicy {
-    /// A policy with the given factor, slack 2, and no baseline yet (so the
-    /// first query asks for a build).
-    pub fn new(factor: f64) -> Self {
-        Self {
-            factor,
-            slack: 2,
-            baseline: None,
-            fresh: false,
-        }
-    }
-
-    /// Call right after building or refreshing the hierarchy.
-    pub fn note_build(&mut self) {
-        self.fresh = true;
-    }
-
-    /// Call after every solve with its iteration count.
-    pub fn observe(&mut self, iterations: usize) {
-        if self.fresh || self.baseline.is_none() {
-            self.baseline = Some(iterations);
-            self.fresh = false;
-        }
-    }
-
-    /// Iterations of the first solve after the last build, if known.
-    pub fn baseline(&self) -> Option<usize> {
-        self.baseline
-    }
-
-    /// Whether a solve that took `iterations` shows enough degradation to
-    /// renew the hierarchy before the next step.
-    pub fn degraded(&self, iterations: usize) -> bool {
-        match self.baseline {
-            None => true,
-            Some(b) => iterations > b + self.slack && iterations as f64 > self.factor * b as f64,
-        }
-    }
 }
