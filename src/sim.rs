@@ -419,7 +419,14 @@ pub fn write_frame<const D: usize>(
     let n = p.len();
     let total = n + m.len();
     let points: Vec<[f64; 3]> = p.position.iter().chain(&m.position).map(to_xyz).collect();
-    let velocity: Vec<[f64; 3]> = p.velocity.iter().chain(&m.velocity).map(to_xyz).collect();
+    // Markers of walls at rest store no velocity (`WallMarkers::velocity_of`).
+    let velocity: Vec<[f64; 3]> = p
+        .velocity
+        .iter()
+        .copied()
+        .chain((0..m.len()).map(|k| m.velocity_of(k)))
+        .map(|u| to_xyz(&u))
+        .collect();
     let normal: Vec<[f64; 3]> = std::iter::repeat_n([0.0; 3], n)
         .chain(m.normal.iter().map(to_xyz))
         .collect();
