@@ -55,7 +55,9 @@ impl<const D: usize> CellGrid<D> {
     fn coords(&self, p: &Vector<D>) -> [usize; D] {
         let mut c = [0usize; D];
         for k in 0..D {
-            let x = ((p[k] - self.origin[k]) * self.inv_cell).floor();
+            // Truncation is floor for x ≥ 0 (and clamps NaN to 0); `floor`
+            // itself is a libm call on baseline x86-64, 1 % of a 2D step.
+            let x = (p[k] - self.origin[k]) * self.inv_cell;
             c[k] = (x.max(0.0) as usize).min(self.dims[k] - 1);
         }
         c
@@ -122,7 +124,7 @@ impl<const D: usize> CellGrid<D> {
     ) {
         let r2 = radius * radius;
         let c = self.coords(p);
-        let reach = ((radius * self.inv_cell).ceil() as usize).max(1);
+        let reach = ceil_cells(radius * self.inv_cell).max(1);
         let width = 2 * reach + 1;
         // Iterate the width^(D-1) rows of cells (all axes but the first), and
         // in each row the contiguous run of cells along the first axis.
@@ -160,6 +162,13 @@ impl<const D: usize> CellGrid<D> {
             }
         }
     }
+}
+
+/// `⌈t⌉` for `t ≥ 0` without the libm call (see `coords`).
+#[inline]
+fn ceil_cells(t: f64) -> usize {
+    let k = t as usize;
+    k + ((k as f64) < t) as usize
 }
 
 #[cfg(test)]

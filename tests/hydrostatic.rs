@@ -102,9 +102,14 @@ fn hydrostatic_2d_pressure_matches_depth() {
 }
 
 #[test]
+/// 7.5 rows deep and churning (max speed ≈ 0.15 sqrt(gH)), so the bottom
+/// mean is a time mean of a chaotic flow: over 0.6–1.0 s it moved between
+/// −2.50 % and −3.00 % under changes far below the physics (PPE tolerance
+/// 1e-6 → 5e-7; single-precision matrix entries). One second of averaging
+/// (0.6–1.6 s) is what makes it a measurement of the scheme.
 fn hydrostatic_3d_pressure_matches_depth() {
     let mut sim = common::sim3("cases3d/hydrostatic.ron", &["spacing=0.02"]);
-    let h = measure(&mut sim, 0.6, 1.0, 0.0, 0.2).expect("hydrostatic run");
+    let h = measure(&mut sim, 0.6, 1.6, 0.0, 0.2).expect("hydrostatic run");
     report("3D", &h);
     assert!(
         h.mean_error.abs() < 0.03,

@@ -6,12 +6,18 @@ use mpsbem::linalg::CsrMatrix;
 fn dense(a: &CsrMatrix) -> Vec<Vec<f64>> {
     let mut d = vec![vec![0.0; a.n_cols]; a.n_rows];
     for (i, row) in d.iter_mut().enumerate() {
-        let (c, v) = a.row(i);
-        for (&j, &x) in c.iter().zip(v) {
+        for (j, x) in a.row_entries(i) {
             row[j as usize] += x;
         }
     }
     d
+}
+
+/// Whether `stored` is `exact` rounded once to the matrix's single-precision
+/// storage (`|fl(x) − x| ≤ 2⁻²⁴ |x|`), allowing the 1e-12 by which two
+/// double-precision summation orders may differ.
+fn stored_as(stored: f64, exact: f64) -> bool {
+    (stored - exact).abs() <= 0.5 * f64::from(f32::EPSILON) * exact.abs() + 1e-12
 }
 
 /// `per_row` random (column < m, value in ±1) entries for each of n rows.
@@ -152,7 +158,7 @@ fn matvec_residual_transpose_matmul_match_dense() {
     for i in 0..300 {
         for k in 0..200 {
             let r: f64 = (0..250).map(|j| da[i][j] * db[j][k]).sum();
-            assert!((dc[i][k] - r).abs() < 1e-12);
+            assert!(stored_as(dc[i][k], r), "({i}, {k})");
         }
     }
     assert!(b.matmul(&a).is_err());
@@ -172,7 +178,7 @@ fn galerkin_matches_the_dense_triple_product() {
             let want: f64 = (0..120)
                 .map(|i| dr[row][i] * (0..120).map(|j| da[i][j] * dp[j][k]).sum::<f64>())
                 .sum();
-            assert!((dg[row][k] - want).abs() < 1e-12, "({row}, {k})");
+            assert!(stored_as(dg[row][k], want), "({row}, {k})");
         }
     }
     assert!(CsrMatrix::galerkin(&p, &a, &p).is_err());
@@ -220,7 +226,7 @@ fn retain_rows_matches_the_dense_filter_and_keeps_the_invariants() {
         let got: Vec<(usize, f64)> = c
             .iter()
             .map(|&j| j as usize)
-            .zip(v.iter().copied())
+            .zip(v.iter().map(|&x| f64::from(x)))
             .collect();
         let want: Vec<(usize, f64)> = if unit(i) {
             vec![(i, 1.0)]
@@ -240,7 +246,7 @@ fn dense_rows(a: &CsrMatrix) -> Vec<Vec<(usize, f64)>> {
             let (c, v) = a.row(i);
             c.iter()
                 .map(|&j| j as usize)
-                .zip(v.iter().copied())
+                .zip(v.iter().map(|&x| f64::from(x)))
                 .collect()
         })
         .collect()

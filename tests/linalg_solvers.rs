@@ -27,9 +27,8 @@ fn cond_estimate(a: &CsrMatrix) -> f64 {
     let mut row_max: f64 = 0.0;
     let mut col = vec![0.0; n];
     for i in 0..n {
-        let (c, v) = a.row(i);
-        row_max = row_max.max(v.iter().map(|x| x.abs()).sum());
-        for (&j, &x) in c.iter().zip(v) {
+        row_max = row_max.max(a.row_entries(i).map(|(_, x)| x.abs()).sum());
+        for (j, x) in a.row_entries(i) {
             col[j as usize] += x.abs();
         }
     }
@@ -114,7 +113,7 @@ fn matrix_is_nonsymmetric_with_dirichlet_rows() {
         .values
         .iter()
         .zip(&at.values)
-        .map(|(x, y)| (x - y).abs())
+        .map(|(x, y)| f64::from((x - y).abs()))
         .sum();
     assert!(
         a.row_ptr == at.row_ptr && asym > 0.0,
@@ -125,7 +124,9 @@ fn matrix_is_nonsymmetric_with_dirichlet_rows() {
         if cloud.dirichlet[i] {
             assert_eq!((c, v), (&[i as u32][..], &[1.0][..]));
         } else {
-            let s: f64 = v.iter().sum();
+            // The stored row sums, in double precision (diagonal remainder
+            // included): weakly dominant rows stay so after rounding.
+            let s: f64 = a.row_entries(i).map(|(_, x)| x).sum();
             assert!(s >= -1e-12, "row sum {s} < 0");
             assert!(v.iter().zip(c).all(|(&x, &j)| j as usize == i || x <= 0.0));
         }

@@ -4,6 +4,29 @@
 //! Column indices are `u32` because the matrix streams through memory once per
 //! matvec and the index array is a third of that traffic; 4 billion columns per
 //! rank is far beyond any particle count we run.
+//!
+//! Off-diagonal entries are **stored in single precision** ([`Entry`] =
+//! `f32`), diagonal entries to double precision (a single-precision value
+//! plus a single-precision remainder, `diag_lo`), and every product is
+//! computed in double precision. Why the split:
+//! - The PPE's off-diagonal entries are kernel weights of particle
+//!   distances. Rounding them (relative 6e-8) gives the Laplacian of an
+//!   arrangement with slightly different weights, a change far below what
+//!   one time step makes, and the solver solves that stored matrix to its
+//!   tolerance, so the rounding is not an iteration error.
+//! - The diagonal must stay consistent with them: a PPE row sums to zero
+//!   (the Laplacian of a constant) plus small extra terms, and an error ε in
+//!   the diagonal alone acts as a spurious source ε·d·P. On a particle
+//!   lattice every row rounds alike, so that error is coherent and grows with
+//!   the PPE's conditioning, ~ε (H/l0)²: 1 % of the pressure at 400 rows of
+//!   depth in f32. Builders of such rows use [`RowForm::RowSum`], which
+//!   stores the diagonal as the exact (f64) negative sum of the *stored*
+//!   off-diagonal entries plus the row's own extra terms.
+//!
+//! `tests/linalg_entry_precision.rs` checks both claims on a PPE-like
+//! matrix. The values were the largest array of the step (8 of the 12 bytes
+//! per stored entry); in f32 a 2D particle costs ≈ 65 B less at the peak, a
+//! 3D particle ≈ 175 B.
 
 use rayon::prelude::*;
 
@@ -13,6 +36,21 @@ use super::LinalgError;
 /// next to the work, small enough that 2 threads still balance on N = 2k.
 pub(crate) const ROW_BLOCK: usize = 1024;
 
+/// Storage type of matrix entries (see the module doc). Builders push `f64`
+/// values and get them rounded once, on storage.
+pub type Entry = f32;
+
+/// What a row builder's `(i, i)` value means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowForm {
+    /// The diagonal entry as pushed (to double precision).
+    AsPushed,
+    /// The pushed `(i, i)` value is the row's sum: the stored diagonal is
+    /// that minus the sum of the stored (rounded) off-diagonal entries, so
+    /// the stored row sums exactly to it. Every row must push an `(i, i)`.
+    RowSum,
+}
+
 /// Blocks per thread in one wave of [`CsrMatrix::from_rows_in`]: enough for
 /// rayon to balance uneven rows, few enough that a wave is a small part of
 /// the matrix.
@@ -21,14 +59,21 @@ const WAVE_BLOCKS_PER_THREAD: usize = 4;
 /// Square-ish sparse matrix in CSR form. Invariants (checked by
 /// [`CsrMatrix::validate`], kept by every constructor here): `row_ptr` has
 /// `n_rows + 1` non-decreasing entries starting at 0, columns in a row are
-/// strictly increasing and `< n_cols`, `values.len() == col_idx.len()`.
+/// strictly increasing and `< n_cols`, `values.len() == col_idx.len()`,
+/// `diag_lo.len() == n_rows`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CsrMatrix {
     pub n_rows: usize,
     pub n_cols: usize,
     pub row_ptr: Vec<usize>,
     pub col_idx: Vec<u32>,
-    pub values: Vec<f64>,
+    pub values: Vec<Entry>,
+    /// Per row, what the stored `(i, i)` value misses of the diagonal
+    /// entry (0 where the row stores none): `a_ii = values[..] + diag_lo[i]`
+    /// to double precision. Products read it (through `row_dot` and
+    /// [`CsrMatrix::row_entries`]); the aggregation and smoother set-up of
+    /// the multigrid preconditioner read `values` alone.
+    pub diag_lo: Vec<Entry>,
 }
 
 /// Output of one block of rows, concatenated in block order afterwards so the
@@ -36,7 +81,8 @@ pub struct CsrMatrix {
 struct Block<T> {
     lens: Vec<usize>,
     cols: Vec<u32>,
-    vals: Vec<f64>,
+    vals: Vec<Entry>,
+    lo: Vec<Entry>,
     /// What the row calls returned, in row order.
     out: Vec<T>,
 }
@@ -89,6 +135,22 @@ impl CsrMatrix {
         Self::from_rows_in(Self::zeros(0, 0), n_rows, n_cols, init, row)
     }
 
+    /// [`CsrMatrix::from_rows`] for rows in [`RowForm::RowSum`] form.
+    pub fn from_row_sums<F>(n_rows: usize, n_cols: usize, row: F) -> Result<Self, LinalgError>
+    where
+        F: Fn(usize, &mut Vec<u32>, &mut Vec<f64>) + Sync,
+    {
+        Self::build(
+            Self::zeros(0, 0),
+            n_rows,
+            n_cols,
+            RowForm::RowSum,
+            || (),
+            |_: &mut (), i, c, v| row(i, c, v),
+        )
+        .map(|(a, _)| a)
+    }
+
     /// [`CsrMatrix::from_rows_with_output`] writing into the arrays of
     /// `storage` (its contents are discarded, its capacity reused): a time
     /// loop hands back the previous step's matrix, so the largest arrays of
@@ -110,6 +172,23 @@ impl CsrMatrix {
         I: Fn() -> S + Sync,
         F: Fn(&mut S, usize, &mut Vec<u32>, &mut Vec<f64>) -> T + Sync,
     {
+        Self::build(storage, n_rows, n_cols, RowForm::AsPushed, init, row)
+    }
+
+    /// [`CsrMatrix::from_rows_in`] with rows in the given [`RowForm`].
+    pub fn build<S, T, I, F>(
+        storage: CsrMatrix,
+        n_rows: usize,
+        n_cols: usize,
+        form: RowForm,
+        init: I,
+        row: F,
+    ) -> Result<(Self, Vec<T>), LinalgError>
+    where
+        T: Send,
+        I: Fn() -> S + Sync,
+        F: Fn(&mut S, usize, &mut Vec<u32>, &mut Vec<f64>) -> T + Sync,
+    {
         if n_cols > u32::MAX as usize {
             return Err(LinalgError::TooLarge(n_cols));
         }
@@ -117,12 +196,15 @@ impl CsrMatrix {
             mut row_ptr,
             mut col_idx,
             mut values,
+            mut diag_lo,
             ..
         } = storage;
         row_ptr.clear();
         col_idx.clear();
         values.clear();
+        diag_lo.clear();
         row_ptr.reserve(n_rows + 1);
+        diag_lo.reserve(n_rows);
         row_ptr.push(0);
         let mut out = Vec::with_capacity(n_rows);
         let n_blocks = n_rows.div_ceil(ROW_BLOCK);
@@ -134,6 +216,7 @@ impl CsrMatrix {
                 lens: Vec::with_capacity(hi - lo),
                 cols: Vec::new(),
                 vals: Vec::new(),
+                lo: Vec::with_capacity(hi - lo),
                 out: Vec::with_capacity(hi - lo),
             };
             let (mut c, mut v) = (Vec::new(), Vec::new());
@@ -149,7 +232,33 @@ impl CsrMatrix {
                     )));
                 }
                 let before = blk.cols.len();
-                push_sorted_row(&c, &v, pairs, &mut blk.cols, &mut blk.vals);
+                let diag = push_sorted_row(i, &c, &v, pairs, &mut blk.cols, &mut blk.vals);
+                let lo_i = match (diag, form) {
+                    (None, RowForm::AsPushed) => 0.0,
+                    (None, RowForm::RowSum) => {
+                        return Err(LinalgError::Build(format!(
+                            "row {i}: a row-sum row needs its (i, i) entry"
+                        )));
+                    }
+                    (Some((k, exact)), _) => {
+                        let exact = match form {
+                            RowForm::AsPushed => exact,
+                            RowForm::RowSum => {
+                                let off: f64 = blk.vals[before..]
+                                    .iter()
+                                    .enumerate()
+                                    .filter(|&(m, _)| before + m != k)
+                                    .map(|(_, &x)| f64::from(x))
+                                    .sum();
+                                exact - off
+                            }
+                        };
+                        let hi32 = exact as Entry;
+                        blk.vals[k] = hi32;
+                        (exact - f64::from(hi32)) as Entry
+                    }
+                };
+                blk.lo.push(lo_i);
                 if let Some(&last) = blk.cols.last() {
                     if blk.cols.len() > before && last as usize >= n_cols {
                         return Err(LinalgError::Build(format!(
@@ -177,6 +286,7 @@ impl CsrMatrix {
                 }
                 col_idx.extend_from_slice(&b.cols);
                 values.extend_from_slice(&b.vals);
+                diag_lo.extend_from_slice(&b.lo);
                 out.extend(b.out);
             }
             first = last;
@@ -188,6 +298,7 @@ impl CsrMatrix {
                 row_ptr,
                 col_idx,
                 values,
+                diag_lo,
             },
             out,
         ))
@@ -217,6 +328,7 @@ impl CsrMatrix {
             if unit(i) {
                 self.col_idx[w] = i as u32;
                 self.values[w] = 1.0;
+                self.diag_lo[i] = 0.0;
                 w += 1;
             } else {
                 for k in start..end {
@@ -225,6 +337,8 @@ impl CsrMatrix {
                         self.col_idx[w] = j as u32;
                         self.values[w] = self.values[k];
                         w += 1;
+                    } else if j == i {
+                        self.diag_lo[i] = 0.0;
                     }
                 }
             }
@@ -267,6 +381,7 @@ impl CsrMatrix {
             row_ptr: vec![0; n_rows + 1],
             col_idx: Vec::new(),
             values: Vec::new(),
+            diag_lo: vec![0.0; n_rows],
         }
     }
 
@@ -278,6 +393,7 @@ impl CsrMatrix {
             row_ptr: (0..=n).collect(),
             col_idx: (0..n as u32).collect(),
             values: vec![1.0; n],
+            diag_lo: vec![0.0; n],
         }
     }
 
@@ -286,9 +402,32 @@ impl CsrMatrix {
         self.col_idx.len()
     }
 
-    /// Columns and values of row `i`.
+    /// Row `i`'s entries in double precision (the diagonal entry with its
+    /// remainder): what a copy of the matrix into another layout must take.
+    pub fn row_entries(&self, i: usize) -> impl Iterator<Item = (u32, f64)> + '_ {
+        let (c, v) = self.row(i);
+        let lo = f64::from(self.diag_lo[i]);
+        c.iter().zip(v).map(move |(&j, &x)| {
+            let x = f64::from(x);
+            (j, if j as usize == i { x + lo } else { x })
+        })
+    }
+
+    /// The first `n` rows (columns kept), in place.
+    pub fn truncate_rows(&mut self, n: usize) {
+        let n = n.min(self.n_rows);
+        self.row_ptr.truncate(n + 1);
+        let nnz = self.row_ptr[n];
+        self.col_idx.truncate(nnz);
+        self.values.truncate(nnz);
+        self.diag_lo.truncate(n);
+        self.n_rows = n;
+    }
+
+    /// Columns and stored values of row `i` (the diagonal without its
+    /// remainder `diag_lo[i]`; see [`CsrMatrix::row_entries`]).
     #[inline]
-    pub fn row(&self, i: usize) -> (&[u32], &[f64]) {
+    pub fn row(&self, i: usize) -> (&[u32], &[Entry]) {
         let (lo, hi) = (self.row_ptr[i], self.row_ptr[i + 1]);
         (&self.col_idx[lo..hi], &self.values[lo..hi])
     }
@@ -301,6 +440,9 @@ impl CsrMatrix {
         }
         if self.col_idx.len() != self.values.len() || self.row_ptr[self.n_rows] != self.nnz() {
             return bad("row_ptr, col_idx and values disagree on nnz".into());
+        }
+        if self.diag_lo.len() != self.n_rows {
+            return bad("diag_lo must have n_rows entries".into());
         }
         for i in 0..self.n_rows {
             if self.row_ptr[i] > self.row_ptr[i + 1] {
@@ -372,11 +514,15 @@ impl CsrMatrix {
         let (v4, v_rest) = v.split_at(c4.len());
         for (cj, va) in c4.chunks_exact(4).zip(v4.chunks_exact(4)) {
             for k in 0..4 {
-                s[k] += va[k] * x[cj[k] as usize];
+                s[k] += f64::from(va[k]) * x[cj[k] as usize];
             }
         }
         for (&j, &a) in c_rest.iter().zip(v_rest) {
-            s[0] += a * x[j as usize];
+            s[0] += f64::from(a) * x[j as usize];
+        }
+        let lo = self.diag_lo[i];
+        if lo != 0.0 {
+            s[1] += f64::from(lo) * x[i];
         }
         (s[0] + s[1]) + (s[2] + s[3])
     }
@@ -395,7 +541,9 @@ impl CsrMatrix {
     #[inline]
     pub fn diag_entry(&self, i: usize) -> Option<f64> {
         let (c, v) = self.row(i);
-        c.binary_search(&(i as u32)).ok().map(|k| v[k])
+        c.binary_search(&(i as u32))
+            .ok()
+            .map(|k| f64::from(v[k]) + f64::from(self.diag_lo[i]))
     }
 
     /// Transpose (n_cols x n_rows). Sequential counting sort: O(nnz), and the
@@ -411,7 +559,11 @@ impl CsrMatrix {
         let row_ptr = counts.clone();
         let mut next = counts;
         let mut col_idx = vec![0u32; self.nnz()];
-        let mut values = vec![0.0; self.nnz()];
+        let mut values: Vec<Entry> = vec![0.0; self.nnz()];
+        // (i, i) stays (i, i): its remainder carries over.
+        let mut diag_lo = vec![0.0; self.n_cols];
+        let m = self.n_rows.min(self.n_cols);
+        diag_lo[..m].copy_from_slice(&self.diag_lo[..m]);
         for i in 0..self.n_rows {
             let (c, v) = self.row(i);
             for (&j, &a) in c.iter().zip(v) {
@@ -427,6 +579,7 @@ impl CsrMatrix {
             row_ptr,
             col_idx,
             values,
+            diag_lo,
         }
     }
 
@@ -445,10 +598,8 @@ impl CsrMatrix {
             m,
             || RowAccumulator::new(m),
             |acc, i, cols, vals| {
-                let (ci, vi) = self.row(i);
-                for (&k, &a) in ci.iter().zip(vi) {
-                    let (ck, vk) = other.row(k as usize);
-                    for (&j, &b) in ck.iter().zip(vk) {
+                for (k, a) in self.row_entries(i) {
+                    for (j, b) in other.row_entries(k as usize) {
                         acc.add(cols, j, a * b);
                     }
                 }
@@ -475,13 +626,10 @@ impl CsrMatrix {
             m,
             || RowAccumulator::new(m),
             |acc, row, cols, vals| {
-                let (ri, rv) = r.row(row);
-                for (&i, &r_i) in ri.iter().zip(rv) {
-                    let (ai, av) = a.row(i as usize);
-                    for (&j, &a_ij) in ai.iter().zip(av) {
+                for (i, r_i) in r.row_entries(row) {
+                    for (j, a_ij) in a.row_entries(i as usize) {
                         let w = r_i * a_ij;
-                        let (pj, pv) = p.row(j as usize);
-                        for (&k, &p_jk) in pj.iter().zip(pv) {
+                        for (k, p_jk) in p.row_entries(j as usize) {
                             acc.add(cols, k, w * p_jk);
                         }
                     }
@@ -537,31 +685,49 @@ impl RowAccumulator {
 
 /// Sorts one row by column, sums duplicates and appends it. Rows are short
 /// (tens of entries), so a small sort per row is cheap.
+/// Duplicates are summed in f64 and rounded once. Returns where row `i`'s
+/// `(i, i)` entry went and its unrounded value, if the row has one.
 fn push_sorted_row(
+    i: usize,
     c: &[u32],
     v: &[f64],
     pairs: &mut Vec<(u32, f64)>,
     out_c: &mut Vec<u32>,
-    out_v: &mut Vec<f64>,
-) {
+    out_v: &mut Vec<Entry>,
+) -> Option<(usize, f64)> {
+    let mut diag = None;
     if c.windows(2).all(|w| w[0] < w[1]) {
+        let start = out_c.len();
         out_c.extend_from_slice(c);
-        out_v.extend_from_slice(v);
-        return;
+        out_v.extend(v.iter().map(|&x| x as Entry));
+        if let Ok(k) = c.binary_search(&(i as u32)) {
+            diag = Some((start + k, v[k]));
+        }
+        return diag;
     }
     pairs.clear();
     pairs.extend(c.iter().copied().zip(v.iter().copied()));
     // Stable sort: duplicates are then summed in push order, deterministically.
     pairs.sort_by_key(|p| p.0);
     let start = out_c.len();
+    let mut sum = 0.0;
+    let mut close = |out_c: &[u32], out_v: &mut Vec<Entry>, sum: f64| {
+        if out_c.len() > out_v.len() {
+            if out_c.last() == Some(&(i as u32)) {
+                diag = Some((out_v.len(), sum));
+            }
+            out_v.push(sum as Entry);
+        }
+    };
     for &(j, x) in pairs.iter() {
         if out_c.len() > start && out_c.last() == Some(&j) {
-            if let Some(last) = out_v.last_mut() {
-                *last += x;
-            }
+            sum += x;
         } else {
+            close(out_c, out_v, sum);
             out_c.push(j);
-            out_v.push(x);
+            sum = x;
         }
     }
+    close(out_c, out_v, sum);
+    diag
 }

@@ -27,8 +27,7 @@ impl DenseLu {
         let n = a.n_rows;
         let mut m = Mat::<f64>::zeros(n, n);
         for i in 0..n {
-            let (c, v) = a.row(i);
-            for (&j, &x) in c.iter().zip(v) {
+            for (j, x) in a.row_entries(i) {
                 if (j as usize) < n {
                     m[(i, j as usize)] += x;
                 }

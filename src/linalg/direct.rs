@@ -22,8 +22,7 @@ pub fn solve_direct(a: &CsrMatrix, b: &[f64]) -> Result<Vec<f64>, LinalgError> {
     }
     let mut trip = Vec::with_capacity(a.nnz());
     for i in 0..n {
-        let (c, v) = a.row(i);
-        for (&j, &x) in c.iter().zip(v) {
+        for (j, x) in a.row_entries(i) {
             trip.push(Triplet::new(i, j as usize, x));
         }
     }

@@ -43,8 +43,7 @@ pub fn local_rows(
         .collect();
     let missing = std::sync::Mutex::new(None);
     let m = CsrMatrix::from_rows(n_owned, local_ids.len(), |i, cols, vals| {
-        let (c, v) = global.row(local_ids[i]);
-        for (&j, &x) in c.iter().zip(v) {
+        for (j, x) in global.row_entries(local_ids[i]) {
             match local_of.get(&(j as usize)) {
                 Some(&l) => {
                     cols.push(l);
@@ -73,8 +72,7 @@ pub fn owned_block(a: &CsrMatrix) -> Result<CsrMatrix, LinalgError> {
         return Ok(a.clone());
     }
     CsrMatrix::from_rows(n, n, |i, cols, vals| {
-        let (c, v) = a.row(i);
-        for (&j, &x) in c.iter().zip(v) {
+        for (j, x) in a.row_entries(i) {
             if (j as usize) < n {
                 cols.push(j);
                 vals.push(x);

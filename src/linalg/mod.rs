@@ -33,7 +33,7 @@ pub mod solver;
 pub mod testmat;
 
 pub use bicgstab::{bicgstab, KrylovOptions, SolveStats};
-pub use csr::CsrMatrix;
+pub use csr::{CsrMatrix, Entry, RowForm};
 pub use direct::solve_direct;
 pub use options::{LinearSolver, PreconditionerKind, SolverOptions};
 pub use precond::{

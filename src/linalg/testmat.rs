@@ -145,47 +145,79 @@ impl<const D: usize> Cloud<D> {
             .collect()
     }
 
-    /// Assembles the PPE-like matrix (rows in parallel through
-    /// [`CsrMatrix::from_rows`], as the real assembler will).
+    /// Assembles the PPE-like matrix (rows in parallel, in the row-sum form
+    /// the real assembler uses: see [`CsrMatrix::from_row_sums`]).
     pub fn ppe_matrix(&self, prm: &PpeParams) -> Result<CsrMatrix, LinalgError> {
         let grid = CellGrid::new(&self.points, prm.re);
-        let re = prm.re;
-        let wall = -0.5;
-        CsrMatrix::from_rows(self.len(), self.len(), |i, cols, vals| {
-            if self.dirichlet[i] {
-                cols.push(i as u32);
-                vals.push(1.0);
+        CsrMatrix::from_row_sums(self.len(), self.len(), |i, cols, vals| {
+            let row_sum = self.ppe_row(&grid, prm, i, cols, vals);
+            cols.push(i as u32);
+            vals.push(row_sum);
+        })
+    }
+
+    /// The same matrix as `(row, column, value)` triplets in double
+    /// precision, unrounded: the reference the stored matrix is judged by.
+    pub fn ppe_triplets(&self, prm: &PpeParams) -> Vec<(usize, usize, f64)> {
+        let grid = CellGrid::new(&self.points, prm.re);
+        let mut out = Vec::new();
+        let (mut cols, mut vals) = (Vec::new(), Vec::new());
+        for i in 0..self.len() {
+            cols.clear();
+            vals.clear();
+            let row_sum = self.ppe_row(&grid, prm, i, &mut cols, &mut vals);
+            let off: f64 = vals.iter().sum();
+            out.extend(cols.iter().zip(&vals).map(|(&j, &x)| (i, j as usize, x)));
+            out.push((i, i, row_sum - off));
+        }
+        out
+    }
+
+    /// Pushes row `i`'s off-diagonal entries and returns what the row sums
+    /// to: the weights of Dirichlet neighbours (known zero pressure) and
+    /// the compressibility; a Dirichlet row is the unit row.
+    fn ppe_row(
+        &self,
+        grid: &CellGrid<D>,
+        prm: &PpeParams,
+        i: usize,
+        cols: &mut Vec<u32>,
+        vals: &mut Vec<f64>,
+    ) -> f64 {
+        if self.dirichlet[i] {
+            return 1.0;
+        }
+        let (re, wall) = (prm.re, -0.5);
+        let xi = &self.points[i];
+        let near_wall = prm.wall_mirror && xi[0] - wall < 1.5;
+        let mut diag = 0.0;
+        let mut dirichlet_weight = 0.0;
+        grid.for_neighbours(&self.points, xi, |j| {
+            if j == i {
                 return;
             }
-            let xi = &self.points[i];
-            let near_wall = prm.wall_mirror && xi[0] - wall < 1.5;
-            let mut diag = 0.0;
-            grid.for_neighbours(&self.points, xi, |j| {
-                if j == i {
-                    return;
+            let xj = &self.points[j];
+            let r = dist(xi, xj, None);
+            if r >= re {
+                return;
+            }
+            let mut w = re / r - 1.0;
+            if near_wall {
+                // Mirror image of j across the wall carries P_j.
+                let rm = dist(xi, xj, Some(wall));
+                if rm < re {
+                    w += re / rm - 1.0;
                 }
-                let xj = &self.points[j];
-                let r = dist(xi, xj, None);
-                if r >= re {
-                    return;
-                }
-                let mut w = re / r - 1.0;
-                if near_wall {
-                    // Mirror image of j across the wall carries P_j.
-                    let rm = dist(xi, xj, Some(wall));
-                    if rm < re {
-                        w += re / rm - 1.0;
-                    }
-                }
-                diag += w;
-                if !self.dirichlet[j] {
-                    cols.push(j as u32);
-                    vals.push(-w);
-                }
-            });
-            cols.push(i as u32);
-            vals.push(diag * (1.0 + prm.compressibility));
-        })
+            }
+            diag += w;
+            if self.dirichlet[j] {
+                dirichlet_weight += w;
+            } else {
+                cols.push(j as u32);
+                vals.push(-w);
+            }
+        });
+        dirichlet_weight + diag * prm.compressibility
     }
 }
 

@@ -28,7 +28,7 @@ use super::params::{MpsParams, SourceTerm};
 use super::sources;
 use crate::dim::Vector;
 use crate::kernel::weight;
-use crate::linalg::{CsrMatrix, LinalgError};
+use crate::linalg::{CsrMatrix, LinalgError, RowForm};
 use rayon::prelude::*;
 
 /// The velocity measure the source term needs from the walk at `x*`.
@@ -86,15 +86,21 @@ pub fn density_and_rows<const D: usize>(
     let self_mirror = params.ppe_self_mirror;
     let compress = params.compressibility * params.density / (dt * dt);
     let div_scale = D as f64 / params.kn.n0;
-    CsrMatrix::from_rows_in(
+    // Row-sum form: each row pushes only what its row sum is (the self
+    // mirror's weight if asked for, and the compressibility); the stored
+    // diagonal is then exactly minus the stored neighbour entries plus
+    // that, so a constant pressure stays a null vector of the Laplacian
+    // part whatever the entries' single-precision rounding (`linalg::csr`).
+    CsrMatrix::build(
         storage,
         n,
         n,
+        RowForm::RowSum,
         || (),
         |_, i, cols, vals| {
             let frame = nb.frame(i);
             let mut sample = DensitySample::default();
-            let mut diag = 0.0;
+            let mut row_sum = 0.0;
             nb.visit(i, reach, |q| {
                 let r = q.r2.sqrt();
                 if q.r2 < re_n2 {
@@ -119,17 +125,16 @@ pub fn density_and_rows<const D: usize>(
                         // The mirror of i carries P_i: its term is zero
                         // unless the printed diagonal is asked for.
                         if self_mirror {
-                            diag += w;
+                            row_sum += scale * w;
                         }
                         return;
                     }
-                    diag += w;
                     cols.push(q.j as u32);
                     vals.push(-scale * w);
                 }
             });
             cols.push(i as u32);
-            vals.push(scale * diag + compress);
+            vals.push(row_sum + compress);
             sample
         },
     )

@@ -258,11 +258,7 @@ fn append_ghosts<const D: usize>(comm: &dyn Comm, plan: &HaloPlan, p: &mut Parti
 
 /// The first `n` rows of `a` (columns kept: owned then ghosts).
 fn leading_rows(mut a: CsrMatrix, n: usize) -> CsrMatrix {
-    a.row_ptr.truncate(n + 1);
-    let nnz = a.row_ptr[n];
-    a.col_idx.truncate(nnz);
-    a.values.truncate(nnz);
-    a.n_rows = n;
+    a.truncate_rows(n);
     a
 }
 

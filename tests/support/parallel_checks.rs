@@ -267,8 +267,7 @@ fn inverse_inf_norm(a: &CsrMatrix) -> f64 {
     let n = a.n_rows;
     let mut trip = Vec::with_capacity(a.nnz());
     for i in 0..n {
-        let (c, v) = a.row(i);
-        for (&j, &x) in c.iter().zip(v) {
+        for (j, x) in a.row_entries(i) {
             trip.push(faer::sparse::Triplet::new(i, j as usize, x));
         }
     }
@@ -299,7 +298,7 @@ fn residual_with_rounding(a: &CsrMatrix, b: &[f64], x: &[f64]) -> (Vec<f64>, Vec
             let s: f64 = c
                 .iter()
                 .zip(v)
-                .map(|(&j, &aij)| (aij * x[j as usize]).abs())
+                .map(|(&j, &aij)| (f64::from(aij) * x[j as usize]).abs())
                 .sum();
             (c.len() + 1) as f64 * f64::EPSILON * (s + b[i].abs())
         })
@@ -518,9 +517,10 @@ pub fn coarse_lu_failure_agrees(comm: &dyn Comm) -> Check {
     let a = c.ppe_matrix(&prm).map_err(|e| format!("assembly: {e}"))?;
     let emptied = CsrMatrix::from_rows(a.n_rows, a.n_cols, |i, cols, vals| {
         if i != 37 {
-            let (c, v) = a.row(i);
-            cols.extend_from_slice(c);
-            vals.extend_from_slice(v);
+            for (j, x) in a.row_entries(i) {
+                cols.push(j);
+                vals.push(x);
+            }
         }
     })
     .map_err(|e| format!("{e}"))?;
@@ -557,8 +557,7 @@ pub fn setup_failure_agrees(comm: &dyn Comm) -> Check {
     // The last point is in the last rank's slab.
     let bad = a.n_rows - 1;
     let broken = CsrMatrix::from_rows(a.n_rows, a.n_cols, |i, cols, vals| {
-        let (c, v) = a.row(i);
-        for (&j, &x) in c.iter().zip(v) {
+        for (j, x) in a.row_entries(i) {
             if !(i == bad && j as usize == bad) {
                 cols.push(j);
                 vals.push(x);

@@ -45,7 +45,7 @@ pub fn strength_with(a: &CsrMatrix, theta: f64, ghost_diag: &[f64]) -> Vec<bool>
     rows.par_iter_mut().enumerate().for_each(|(i, m_row)| {
         let (c, v) = a.row(i);
         for ((mk, &j), &x) in m_row.iter_mut().zip(c).zip(v) {
-            let j = j as usize;
+            let (j, x) = (j as usize, f64::from(x));
             *mk = j != i && j < m && x != 0.0 && x.abs() >= theta * sd[i] * sd[j];
         }
     });
@@ -68,7 +68,7 @@ pub fn aggregate(a: &CsrMatrix, strong: &[bool]) -> (Vec<u32>, usize) {
         (lo..hi)
             // Owned neighbours only: aggregates stay on their rank.
             .filter(|&p| strong[p] && (a.col_idx[p] as usize) < n)
-            .map(|p| (a.col_idx[p] as usize, a.values[p]))
+            .map(|p| (a.col_idx[p] as usize, f64::from(a.values[p])))
     };
     // Pass 1: root aggregates.
     for i in 0..n {
@@ -194,7 +194,7 @@ pub fn prolongator_with(
             let mut df = 0.0;
             for (&st, &x) in strong[lo..hi].iter().zip(&a.values[lo..hi]) {
                 if !st {
-                    df += x;
+                    df += f64::from(x);
                 }
             }
             let s = if df != 0.0 { omega / df } else { 0.0 };
@@ -219,7 +219,7 @@ pub fn prolongator_with(
             for ((&st, &j), &x) in row {
                 if st {
                     let j = j as usize;
-                    add(agg[j], -s * x * t[j]);
+                    add(agg[j], -s * f64::from(x) * t[j]);
                 }
             }
             for &g in cols.iter() {

@@ -138,9 +138,9 @@ pub(super) fn coarsen(
         .map(|s| {
             let mut m = Vec::new();
             for &i in s {
-                let (c, v) = p1.row(i as usize);
+                let (c, _) = p1.row(i as usize);
                 m.push(c.len() as u64);
-                for (&j, &x) in c.iter().zip(v) {
+                for (j, x) in p1.row_entries(i as usize) {
                     m.push(to_global(j, &reach));
                     m.push(x.to_bits());
                 }
@@ -189,9 +189,10 @@ pub(super) fn coarsen(
     };
     let p_ext = CsrMatrix::from_rows(n + n_ghost, nc + ext.len(), |i, cols, vals| {
         if i < n {
-            let (c, v) = p1.row(i);
-            cols.extend(c.iter().map(|&j| remap(j)));
-            vals.extend_from_slice(v);
+            for (j, x) in p1.row_entries(i) {
+                cols.push(remap(j));
+                vals.push(x);
+            }
         } else {
             for &(g, x) in &ghost_rows[i - n] {
                 if let Some(j) = local_col(g, &ext) {
@@ -202,9 +203,10 @@ pub(super) fn coarsen(
         }
     })?;
     let p_own = CsrMatrix::from_rows(n, nc + ext.len(), |i, cols, vals| {
-        let (c, v) = p_ext.row(i);
-        cols.extend_from_slice(c);
-        vals.extend_from_slice(v);
+        for (j, x) in p_ext.row_entries(i) {
+            cols.push(j);
+            vals.push(x);
+        }
     })?;
     // Step 3: Pᵀ (A P) over this rank's fine rows; rows past nc belong to
     // other ranks' aggregates.
@@ -213,7 +215,7 @@ pub(super) fn coarsen(
     let size = comm.size();
     let mut out: Vec<Vec<u64>> = vec![Vec::new(); size];
     for (k, &g) in ext.iter().enumerate() {
-        let (cols, vals) = c.row(nc + k);
+        let (cols, _) = c.row(nc + k);
         if cols.is_empty() {
             continue;
         }
@@ -221,7 +223,7 @@ pub(super) fn coarsen(
         let m = &mut out[q];
         m.push(g - off[q] as u64);
         m.push(cols.len() as u64);
-        for (&j, &x) in cols.iter().zip(vals) {
+        for (j, x) in c.row_entries(nc + k) {
             m.push(to_global(j, &ext));
             m.push(x.to_bits());
         }
@@ -231,10 +233,8 @@ pub(super) fn coarsen(
     // rank order (a fixed order of summation).
     let mut rows: Vec<Vec<(u64, f64)>> = (0..nc)
         .map(|i| {
-            let (cols, vals) = c.row(i);
-            cols.iter()
-                .map(|&j| to_global(j, &ext))
-                .zip(vals.iter().copied())
+            c.row_entries(i)
+                .map(|(j, x)| (to_global(j, &ext), x))
                 .collect()
         })
         .collect();
@@ -276,8 +276,7 @@ pub(super) fn coarsen(
     })?;
     // P's columns: slots of `ext` become slots of the final halo.
     let p = CsrMatrix::from_rows(n, n_cols, |i, cols, vals| {
-        let (c, v) = p_own.row(i);
-        for (&j, &x) in c.iter().zip(v) {
+        for (j, x) in p_own.row_entries(i) {
             if let Some(l) = local_col(to_global(j, &ext), &ghosts) {
                 cols.push(l);
                 vals.push(x);
@@ -449,9 +448,9 @@ impl GatheredLu {
         let global = plan.extend(comm, &own);
         let mut msg = Vec::new();
         for i in 0..n {
-            let (c, v) = a.row(i);
+            let (c, _) = a.row(i);
             msg.push(c.len() as u64);
-            for (&j, &x) in c.iter().zip(v) {
+            for (j, x) in a.row_entries(i) {
                 msg.push(global[j as usize]);
                 msg.push(x.to_bits());
             }

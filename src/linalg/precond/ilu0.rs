@@ -5,6 +5,9 @@
 //! recurrences, so it uses one core whatever the thread count, and its
 //! iteration count still grows with N. Kept as a reference point for AMG.
 //! Halo columns (>= n_rows) are ignored: across ranks this is block-Jacobi ILU.
+//! The factors live in the matrix's single-precision storage and are
+//! eliminated in it: a preconditioner's rounding changes its quality, never
+//! the solution BiCGSTAB converges to.
 
 use super::Preconditioner;
 use crate::linalg::csr::CsrMatrix;
@@ -76,7 +79,7 @@ impl Preconditioner for Ilu0 {
         for i in 0..n {
             let mut s = r[i];
             for p in lu.row_ptr[i]..self.diag[i] {
-                s -= lu.values[p] * z[lu.col_idx[p] as usize];
+                s -= f64::from(lu.values[p]) * z[lu.col_idx[p] as usize];
             }
             z[i] = s;
         }
@@ -86,10 +89,10 @@ impl Preconditioner for Ilu0 {
             for p in self.diag[i] + 1..lu.row_ptr[i + 1] {
                 let j = lu.col_idx[p] as usize;
                 if j < n {
-                    s -= lu.values[p] * z[j];
+                    s -= f64::from(lu.values[p]) * z[j];
                 }
             }
-            z[i] = s / lu.values[self.diag[i]];
+            z[i] = s / f64::from(lu.values[self.diag[i]]);
         }
     }
 }

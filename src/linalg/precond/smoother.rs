@@ -76,7 +76,7 @@ impl Smoother {
                 .collect(),
             SmootherKind::L1Jacobi => (0..n)
                 .map(|i| {
-                    let l1: f64 = a.row(i).1.iter().map(|v| v.abs()).sum();
+                    let l1: f64 = a.row(i).1.iter().map(|v| f64::from(v.abs())).sum();
                     if l1 > 0.0 {
                         1.0 / l1
                     } else {
@@ -193,7 +193,7 @@ pub(crate) fn jacobi_spectral_radius(a: &CsrMatrix) -> f64 {
             let mut s = 0.0;
             for (&j, &aij) in c.iter().zip(v) {
                 if (j as usize) < n {
-                    s += aij * x[j as usize];
+                    s += f64::from(aij) * x[j as usize];
                 }
             }
             *yi = s * inv_d[i];
