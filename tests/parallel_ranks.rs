@@ -205,3 +205,26 @@ fn distributed_refresh_repeats_the_build() {
         on_ranks(p, checks::refresh_repeats_build);
     }
 }
+
+/// Synchronisation points per BiCGSTAB iteration of the distributed PPE
+/// solve with AMG (counted by `TimedComm`; printed). On one rank nothing
+/// communicates.
+#[test]
+fn sync_points_per_iteration() {
+    let c = perturbed_lattice([200, 100], 0.2, 11);
+    for p in [1, 2, 3] {
+        let out = ThreadComm::run(p, |comm| checks::sync_points(comm, &c));
+        let s = out.into_iter().next().expect("rank 0").expect("counts");
+        println!(
+            "{p} ranks, {} levels: per iteration {:?} = {}, per V-cycle {:?} = {}",
+            s.levels,
+            s.iteration,
+            s.iteration.total(),
+            s.cycle,
+            s.cycle.total()
+        );
+        if p == 1 {
+            assert_eq!(s.iteration.total(), 0, "one rank communicates");
+        }
+    }
+}

@@ -91,6 +91,55 @@ pub trait Comm: Send + Sync {
     }
 }
 
+/// A borrowed communicator is one: wrappers that own their communicator
+/// ([`TimedComm`](super::TimedComm)) can then wrap one they are lent, such
+/// as a thread rank's. Every method forwards, so the reference behaves
+/// exactly like what it points to.
+impl<T: Comm + ?Sized> Comm for &T {
+    fn rank(&self) -> usize {
+        (**self).rank()
+    }
+    fn size(&self) -> usize {
+        (**self).size()
+    }
+    fn all_gather_u64(&self, local: &[u64]) -> Vec<u64> {
+        (**self).all_gather_u64(local)
+    }
+    fn exchange(&self, peers: &[usize], send: &[Vec<u64>]) -> Vec<Vec<u64>> {
+        (**self).exchange(peers, send)
+    }
+    fn exchange_halo(&self, values: &mut [f64], owned: usize) {
+        (**self).exchange_halo(values, owned)
+    }
+    fn halo_plan(&self) -> Option<&super::halo::HaloPlan> {
+        (**self).halo_plan()
+    }
+    fn sum_f64(&self, x: f64) -> f64 {
+        (**self).sum_f64(x)
+    }
+    fn sum_f64_slice(&self, x: &mut [f64]) {
+        (**self).sum_f64_slice(x)
+    }
+    fn max_f64(&self, x: f64) -> f64 {
+        (**self).max_f64(x)
+    }
+    fn min_f64(&self, x: f64) -> f64 {
+        (**self).min_f64(x)
+    }
+    fn sum_usize(&self, x: usize) -> usize {
+        (**self).sum_usize(x)
+    }
+    fn any(&self, flag: bool) -> bool {
+        (**self).any(flag)
+    }
+    fn communication(&self) -> Option<(f64, u64)> {
+        (**self).communication()
+    }
+    fn is_root(&self) -> bool {
+        (**self).is_root()
+    }
+}
+
 /// Folds gathered partials (`out.len()` values per rank, ranks in order,
 /// as `f64` bits) into `out`, starting from rank 0's value rather than 0.0
 /// so that one rank returns its argument bit for bit (−0.0 included).

@@ -34,7 +34,7 @@ pub use mpi_comm::{MpiComm, MpiInitError};
 pub use ranked::RankedSimulation;
 pub use slab_exchange::{halo_width, SlabCounters, SlabExchange};
 pub use thread_comm::ThreadComm;
-pub use timed_comm::TimedComm;
+pub use timed_comm::{SyncCounts, TimedComm};
 
 /// Runs `f` on a worker of rayon's global pool (inline when already on one).
 ///

@@ -617,3 +617,62 @@ pub fn refresh_repeats_build(comm: &dyn Comm) -> Check {
     }
     Ok(format!("{} iterations with either", s1.iterations))
 }
+
+/// Synchronisation points of the distributed PPE solve, counted on this
+/// rank: per BiCGSTAB iteration (the difference of two solves capped at
+/// different iteration counts, so the set-up and the final residual
+/// cancel) and per V-cycle of the AMG preconditioner. Exact counts, the
+/// same on every run.
+pub struct SyncPerIteration {
+    pub iteration: mpsbem::parallel::SyncCounts,
+    pub cycle: mpsbem::parallel::SyncCounts,
+    pub levels: usize,
+}
+
+pub fn sync_points<const D: usize>(
+    comm: &dyn Comm,
+    c: &Cloud<D>,
+) -> Result<SyncPerIteration, String> {
+    use mpsbem::parallel::TimedComm;
+    let prm = PpeParams::default();
+    let a = c.ppe_matrix(&prm).map_err(|e| format!("assembly: {e}"))?;
+    let b = c.rhs(3);
+    let s = distribute(comm, c, &a, &b, prm.re)?;
+    let pc =
+        AmgPreconditioner::build_in(&s.a, &AmgOptions::default(), &HaloComm::new(comm, &s.plan))
+            .map_err(|e| format!("AMG setup: {e}"))?;
+    let timed = TimedComm::new(comm);
+    let counted = |k: usize| -> Result<mpsbem::parallel::SyncCounts, String> {
+        let before = timed.sync_counts();
+        let mut x = vec![0.0; s.b.len()];
+        // A tolerance no solve meets: every capped solve runs all k
+        // iterations.
+        let opts = KrylovOptions {
+            rel_tol: 1e-300,
+            max_iter: k,
+        };
+        let st = dist_bicgstab(&s.a, &s.plan, &s.b, &mut x, &pc, &opts, &timed);
+        if st.iterations != k {
+            return Err(format!("capped at {k}, ran {st:?}"));
+        }
+        Ok(timed.sync_counts() - before)
+    };
+    let (c2, c4) = (counted(2)?, counted(4)?);
+    let d = c4 - c2;
+    let iteration = mpsbem::parallel::SyncCounts {
+        gathers: d.gathers / 2,
+        exchanges: d.exchanges / 2,
+    };
+    if iteration.gathers * 2 != d.gathers || iteration.exchanges * 2 != d.exchanges {
+        return Err(format!("iterations 3 and 4 differ in their counts: {d:?}"));
+    }
+    let before = timed.sync_counts();
+    let mut z = vec![0.0; s.b.len()];
+    pc.apply_in(&s.b, &mut z, &HaloComm::new(&timed, &s.plan));
+    let cycle = timed.sync_counts() - before;
+    Ok(SyncPerIteration {
+        iteration,
+        cycle,
+        levels: pc.level_info().len(),
+    })
+}
