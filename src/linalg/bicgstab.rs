@@ -111,7 +111,18 @@ pub fn bicgstab(
         vec![0.0; n],
     );
 
+    // On several ranks every global sum is a synchronisation point, so the
+    // iteration takes two instead of four (`fused`; see `Sums`). One rank
+    // keeps the sums of the vectors themselves: there they cost nothing,
+    // and the serial results stay those of the textbook recurrences.
+    let sums = if comm.size() > 1 {
+        Sums::Fused
+    } else {
+        Sums::Direct
+    };
     let mut rnorm = true_residual(a, b, x, &mut xh, &mut r, comm);
+    // ||r||², carried for the fused recurrences.
+    let mut rr = rnorm * rnorm;
     let mut restarts = 0;
     'restart: loop {
         if rnorm <= tol {
@@ -145,16 +156,34 @@ pub fn bicgstab(
             pc.apply_in(&p, &mut z[..n], comm);
             comm.exchange_halo(&mut z, n);
             a.matvec(&z, &mut v);
-            let r0v = super::reduce::dot(&r0, &v, comm);
+            let (r0v, rv_vv) = match sums {
+                Sums::Direct => (super::reduce::dot(&r0, &v, comm), None),
+                Sums::Fused => {
+                    let [r0v, rv, vv] = map_reduce::<3, _>(n, comm, |rg, acc| {
+                        for i in rg {
+                            acc[0] += r0[i] * v[i];
+                            acc[1] += r[i] * v[i];
+                            acc[2] += v[i] * v[i];
+                        }
+                    });
+                    (r0v, Some((rv, vv)))
+                }
+            };
             if r0v == 0.0 || !r0v.is_finite() {
                 break;
             }
             alpha = rho / r0v;
             // r becomes s = r − α v.
-            let [ss] = par_update_reduce::<1, _>(&mut r, comm, |i, si, acc| {
-                *si -= alpha * v[i];
-                acc[0] += *si * *si;
-            });
+            let ss = match rv_vv {
+                None => par_update_reduce::<1, _>(&mut r, comm, |i, si, acc| {
+                    *si -= alpha * v[i];
+                    acc[0] += *si * *si;
+                })[0],
+                Some((rv, vv)) => {
+                    par_update(&mut r, |i, si| *si -= alpha * v[i]);
+                    expanded_norm2(rr, alpha, rv, vv)
+                }
+            };
             if !ss.is_finite() {
                 break;
             }
@@ -171,22 +200,50 @@ pub fn bicgstab(
             pc.apply_in(&r, &mut z[..n], comm);
             comm.exchange_halo(&mut z, n);
             a.matvec(&z, &mut t);
-            let [ts, tt] = map_reduce::<2, _>(n, comm, |rg, acc| {
-                for i in rg {
-                    acc[0] += t[i] * r[i];
-                    acc[1] += t[i] * t[i];
+            let rho_next;
+            match sums {
+                Sums::Direct => {
+                    let [ts, tt] = map_reduce::<2, _>(n, comm, |rg, acc| {
+                        for i in rg {
+                            acc[0] += t[i] * r[i];
+                            acc[1] += t[i] * t[i];
+                        }
+                    });
+                    omega = ts / tt;
+                    if omega == 0.0 || !omega.is_finite() {
+                        break;
+                    }
+                    par_update(x, |i, xi| *xi += omega * z[i]);
+                    let [rr_next, rho_n] = par_update_reduce::<2, _>(&mut r, comm, |i, ri, acc| {
+                        *ri -= omega * t[i];
+                        acc[0] += *ri * *ri;
+                        acc[1] += r0[i] * *ri;
+                    });
+                    rr = rr_next;
+                    rho_next = rho_n;
                 }
-            });
-            omega = ts / tt;
-            if omega == 0.0 || !omega.is_finite() {
-                break;
+                Sums::Fused => {
+                    let [ts, tt, ss, r0s, r0t] = map_reduce::<5, _>(n, comm, |rg, acc| {
+                        for i in rg {
+                            acc[0] += t[i] * r[i];
+                            acc[1] += t[i] * t[i];
+                            acc[2] += r[i] * r[i];
+                            acc[3] += r0[i] * r[i];
+                            acc[4] += r0[i] * t[i];
+                        }
+                    });
+                    omega = ts / tt;
+                    if omega == 0.0 || !omega.is_finite() {
+                        break;
+                    }
+                    par_update(x, |i, xi| *xi += omega * z[i]);
+                    par_update(&mut r, |i, ri| *ri -= omega * t[i]);
+                    // ||s − ω t||² and (r0, s − ω t) from the sums of s
+                    // and t taken before the update.
+                    rr = expanded_norm2(ss, omega, ts, tt);
+                    rho_next = r0s - omega * r0t;
+                }
             }
-            par_update(x, |i, xi| *xi += omega * z[i]);
-            let [rr, rho_next] = par_update_reduce::<2, _>(&mut r, comm, |i, ri, acc| {
-                *ri -= omega * t[i];
-                acc[0] += *ri * *ri;
-                acc[1] += r0[i] * *ri;
-            });
             rnorm = rr.sqrt();
             rho = rho_next;
             if rnorm <= tol {
@@ -203,6 +260,7 @@ pub fn bicgstab(
         // Breakdown, drift or iteration limit: recompute the true residual
         // from the last finite x and decide whether to start over.
         rnorm = true_residual(a, b, x, &mut xh, &mut r, comm);
+        rr = rnorm * rnorm;
         if rnorm <= tol || stats.iterations >= opts.max_iter {
             continue 'restart;
         }
@@ -216,6 +274,34 @@ pub fn bicgstab(
     stats.relative_residual = rnorm / bnorm;
     stats.converged = stats.converged && rnorm <= tol;
     stats
+}
+
+/// How the iteration takes its global sums.
+#[derive(Clone, Copy)]
+enum Sums {
+    /// Four per iteration, each of the vectors it needs: (r0, v); ||s||²
+    /// as s is formed; (t, s) with ||t||²; ||r||² with (r0, r) as the new
+    /// r is formed.
+    Direct,
+    /// Two per iteration: (r0, v) with (r, v) and ||v||², before s exists;
+    /// then (t, s), ||t||², ||s||², (r0, s) and (r0, t), before the new r
+    /// exists. The norms of s = r − α v and r − ω t and the next ρ follow
+    /// by expanding the products (the same numbers in exact arithmetic).
+    /// ||s|| only decides the half-step convergence test, which the true
+    /// residual confirms before the solve stops.
+    Fused,
+}
+
+/// ||a − c b||² from ||a||², (a, b) and ||b||², never negative (the
+/// expansion cancels as the residual falls; a rounding below zero means
+/// the norm is at rounding level). NaN stays NaN, for the breakdown tests.
+fn expanded_norm2(aa: f64, c: f64, ab: f64, bb: f64) -> f64 {
+    let e = aa - 2.0 * c * ab + c * c * bb;
+    if e < 0.0 {
+        0.0
+    } else {
+        e
+    }
 }
 
 /// r = b - A x (x copied into the halo-sized buffer `xh` first, unless `xh`
