@@ -9,7 +9,7 @@ mod checks;
 
 use checks::{agree, LocalPc};
 use mpsbem::linalg::testmat::{perturbed_lattice, Cloud};
-use mpsbem::parallel::{Comm, SerialComm, ThreadComm};
+use mpsbem::parallel::{Comm, SerialComm, SyncCounts, ThreadComm};
 
 fn on_ranks(p: usize, check: impl Fn(&dyn Comm) -> checks::Check + Sync) {
     let out = ThreadComm::run(p, |c| agree(c, check(c)));
@@ -144,12 +144,13 @@ fn three_d_migration_and_halo() {
     }
 }
 
-/// Iterations of one count on every rank (checked), or the failure.
-fn iterations_on<const D: usize>(p: usize, c: &Cloud<D>, block: bool) -> usize {
+/// A solve with one iteration count on every rank (checked), or the
+/// failure.
+fn solve_on<const D: usize>(p: usize, c: &Cloud<D>, block: bool) -> checks::AmgSolve {
     let out = ThreadComm::run(p, |comm| {
         let its = checks::amg_iterations(comm, c, block);
         // Every rank reduces, failed or not (NaN then fails the check).
-        let k = its.as_ref().map_or(f64::NAN, |&k| k as f64);
+        let k = its.as_ref().map_or(f64::NAN, |s| s.iterations as f64);
         let same = comm.max_f64(k) == comm.min_f64(k);
         (its, same)
     });
@@ -165,7 +166,10 @@ fn iterations_on<const D: usize>(p: usize, c: &Cloud<D>, block: bool) -> usize {
 /// same counts here, 6 against 5 on a 3D 50x25x25 lattice), where
 /// block-Jacobi AMG (printed for comparison) needs 3 to 6 times as many.
 /// PPE-like matrices of 20000 (2D) and 16000 (3D) unknowns, tolerance
-/// 1e-6.
+/// 1e-6. The lower levels are replicated on every rank (one all-gather
+/// per cycle reaches them); the gathered solutions must meet the stopping
+/// test on the global matrix (checked in `amg_iterations`) and so lie
+/// within 2 tol of the one-rank solution in ||A (x_p − x_1)|| / ||b||.
 #[test]
 fn distributed_amg_iterations_stay_near_one_rank() {
     near_one_rank("2D 200x100", &perturbed_lattice([200, 100], 0.2, 11));
@@ -173,13 +177,26 @@ fn distributed_amg_iterations_stay_near_one_rank() {
 }
 
 fn near_one_rank<const D: usize>(name: &str, c: &Cloud<D>) {
-    let one = iterations_on(1, c, false);
+    let one = solve_on(1, c, false);
     for p in [2, 3] {
-        let (dist, block) = (iterations_on(p, c, false), iterations_on(p, c, true));
-        println!("{name}: 1 rank {one}, {p} ranks {dist} (block AMG {block})");
+        let dist = solve_on(p, c, false);
+        let block = solve_on(p, c, true).iterations;
+        let apart = checks::residual_distance(c, &dist.x, &one.x);
+        println!(
+            "{name}: 1 rank {}, {p} ranks {} (block AMG {block}); |A (x_{p} - x_1)| / |b| = {apart:.1e}",
+            one.iterations, dist.iterations
+        );
         assert!(
-            2 * dist <= 3 * one,
-            "{name}: {dist} iterations on {p} ranks, more than 1.5 x {one} on one"
+            2 * dist.iterations <= 3 * one.iterations,
+            "{name}: {} iterations on {p} ranks, more than 1.5 x {} on one",
+            dist.iterations,
+            one.iterations
+        );
+        // Rounding of A (x_p − x_1) is far below 1e-12 of ||b|| here.
+        assert!(
+            apart <= 2.0 * checks::AMG_TOL + 1e-12,
+            "{name}, {p} ranks: solutions {apart:.3e} apart, more than 2 x {:.0e}",
+            checks::AMG_TOL
         );
     }
 }
@@ -207,8 +224,11 @@ fn distributed_refresh_repeats_the_build() {
 }
 
 /// Synchronisation points per BiCGSTAB iteration of the distributed PPE
-/// solve with AMG (counted by `TimedComm`; printed). On one rank nothing
-/// communicates.
+/// solve with AMG, counted by `TimedComm` (printed, and checked against
+/// the design below). On one rank nothing communicates. 2D 20000
+/// unknowns: 24 per iteration with four global sums and every level
+/// distributed, 10 with two sums and the levels below the finest
+/// replicated.
 #[test]
 fn sync_points_per_iteration() {
     let c = perturbed_lattice([200, 100], 0.2, 11);
@@ -225,6 +245,29 @@ fn sync_points_per_iteration() {
         );
         if p == 1 {
             assert_eq!(s.iteration.total(), 0, "one rank communicates");
+            continue;
         }
+        // Besides its two V-cycles an iteration has two halo exchanges and
+        // two global sums; a V-cycle has four exchanges per distributed
+        // level (halo before the residual, restriction to the owners,
+        // prolongation's ghosts, halo before post-smoothing), two fewer at
+        // the level above the replicated ones, and one all-gather.
+        let distributed = s.levels as u64 - 1;
+        assert_eq!(
+            s.cycle,
+            SyncCounts {
+                gathers: 1,
+                exchanges: 4 * distributed - 2
+            },
+            "{p} ranks: V-cycle"
+        );
+        assert_eq!(
+            s.iteration,
+            SyncCounts {
+                gathers: 2 + 2 * s.cycle.gathers,
+                exchanges: 2 + 2 * s.cycle.exchanges
+            },
+            "{p} ranks: iteration"
+        );
     }
 }

@@ -472,16 +472,27 @@ pub fn dist_bicgstab_matches_serial(
     })
 }
 
+/// A distributed AMG solve of [`amg_iterations`]: its iteration count and
+/// the solution gathered into global order (on every rank).
+pub struct AmgSolve {
+    pub iterations: usize,
+    pub x: Vec<f64>,
+}
+
+/// Tolerance of [`amg_iterations`]' solves (the solver's default).
+pub const AMG_TOL: f64 = 1e-6;
+
 /// BiCGSTAB iterations to 1e-6 (the solver's default) on the PPE-like
 /// matrix of `c`, its rows dealt to the ranks of `comm` by slab, with the
 /// distributed AMG hierarchy (`block`: false) or block-Jacobi AMG (each
 /// rank's hierarchy on its owned block, `block`: true). Every rank returns
-/// the same count.
+/// the same count, and the gathered solution, which must meet the stopping
+/// test on the global matrix (checked here).
 pub fn amg_iterations<const D: usize>(
     comm: &dyn Comm,
     c: &Cloud<D>,
     block: bool,
-) -> Result<usize, String> {
+) -> Result<AmgSolve, String> {
     let prm = PpeParams::default();
     let a = c.ppe_matrix(&prm).map_err(|e| format!("assembly: {e}"))?;
     let b = c.rhs(3);
@@ -496,14 +507,42 @@ pub fn amg_iterations<const D: usize>(
     .map_err(|e| format!("AMG setup: {e}"))?;
     let mut x = vec![0.0; s.b.len()];
     let k = KrylovOptions {
-        rel_tol: 1e-6,
+        rel_tol: AMG_TOL,
         max_iter: 1000,
     };
     let st = dist_bicgstab(&s.a, &s.plan, &s.b, &mut x, &pc, &k, comm);
     if !st.converged {
         return Err(format!("did not converge: {st:?}"));
     }
-    Ok(st.iterations)
+    // One contribution per entry: the gather is exact.
+    let mut xg = vec![0.0; a.n_rows];
+    for (k, &i) in s.owned.iter().enumerate() {
+        xg[i] = x[k];
+    }
+    comm.sum_f64_slice(&mut xg);
+    let (r, round) = residual_with_rounding(&a, &b, &xg);
+    if two(&r) > AMG_TOL * two(&b) + two(&round) {
+        return Err(format!(
+            "gathered solution misses the stopping test: {:.3e} > {AMG_TOL:.0e}",
+            two(&r) / two(&b)
+        ));
+    }
+    Ok(AmgSolve {
+        iterations: st.iterations,
+        x: xg,
+    })
+}
+
+/// ||A (x − y)||₂ / ||b||₂ for the PPE-like matrix of `c`: two solutions
+/// that each meet ||b − A x|| <= tol ||b|| are at most 2 tol apart in this
+/// measure (triangle inequality), whatever the preconditioner.
+pub fn residual_distance<const D: usize>(c: &Cloud<D>, x: &[f64], y: &[f64]) -> f64 {
+    let a = c.ppe_matrix(&PpeParams::default()).expect("assembly");
+    let b = c.rhs(3);
+    let d: Vec<f64> = x.iter().zip(y).map(|(p, q)| p - q).collect();
+    let mut ad = vec![0.0; d.len()];
+    a.matvec(&d, &mut ad);
+    two(&ad) / two(&b)
 }
 
 /// A coarsest operator that cannot be factorised (a 200-unknown system,

@@ -67,7 +67,7 @@ use std::sync::Mutex;
 use serde::{Deserialize, Serialize};
 
 use super::aggregation::{aggregate, smoothed_prolongator, strength, strength_with};
-use super::amg_dist::{coarsen, level_plan, GatheredLu};
+use super::amg_dist::{coarsen, level_plan, GatheredLu, Replicated, REPLICATE_ROWS};
 use super::smoother::{jacobi_spectral_radius, Smoother};
 use crate::linalg::csr::CsrMatrix;
 use crate::linalg::dense_lu::DenseLu;
@@ -184,6 +184,12 @@ enum Coarse {
     /// Several ranks: the coarsest operator of all of them, factorised on
     /// every rank.
     Gathered(GatheredLu),
+    /// Several ranks, below at least one distributed level: this level and
+    /// the ones below it, whole on every rank (`amg_dist::Replicated`).
+    /// The cycle hands it the unsummed restriction and takes back the
+    /// solution at owned and ghost unknowns, so the level above needs no
+    /// exchange around it.
+    Replicated(Replicated),
     /// The LU failed (singular coarse operator, e.g. a fluid island with no
     /// free surface) or the level is too large for it: fall back to
     /// smoothing, still a valid preconditioner. The plan as in [`Level`].
@@ -283,7 +289,10 @@ impl AmgPreconditioner {
                 },
                 None => {
                     let n = comm.sum_usize(cur.n_rows);
-                    if n <= opts.max_coarse || levels.len() + 1 >= opts.max_levels.max(1) {
+                    if n <= opts.max_coarse
+                        || levels.len() + 1 >= opts.max_levels.max(1)
+                        || replicate(comm, levels.len(), n)
+                    {
                         break;
                     }
                     let strong =
@@ -310,7 +319,7 @@ impl AmgPreconditioner {
             plan = Some(next_plan);
         }
         let (coarse_n, coarse_nnz, coarse_cols) = (cur.n_rows, cur.nnz(), cur.n_cols);
-        let coarse = make_coarse(cur, plan, &fine_plan, opts, comm)?;
+        let coarse = make_coarse(cur, plan, &fine_plan, levels.len(), opts, comm)?;
         Ok(Self {
             levels,
             coarse,
@@ -443,7 +452,7 @@ impl AmgPreconditioner {
         match (self.levels.first(), &self.coarse) {
             (Some(l0), _) => Some(&l0.a),
             (None, Coarse::Smooth(a, _, _)) => Some(a),
-            (None, Coarse::Lu(_) | Coarse::Gathered(_)) => None,
+            (None, Coarse::Lu(_) | Coarse::Gathered(_) | Coarse::Replicated(_)) => None,
         }
     }
 
@@ -543,10 +552,19 @@ fn make_coarse(
     a: CsrMatrix,
     plan: Option<HaloPlan>,
     fine_plan: &HaloPlan,
+    depth: usize,
     opts: &AmgOptions,
     comm: &dyn Comm,
 ) -> Result<Coarse, LinalgError> {
     let n = comm.sum_usize(a.n_rows);
+    if replicate(comm, depth, n) {
+        let here = plan.as_ref().unwrap_or(fine_plan);
+        let tail = AmgOptions {
+            max_levels: opts.max_levels.saturating_sub(depth).max(1),
+            ..opts.clone()
+        };
+        return Ok(Coarse::Replicated(Replicated::new(comm, &a, here, &tail)?));
+    }
     // Dense LU is O(n³) in time and n² in memory: when coarsening stalls
     // early (a nearly diagonal matrix at a tiny time step, or max_levels)
     // the coarsest level can be large, and smoothing is the better
@@ -565,6 +583,13 @@ fn make_coarse(
     let rho = comm.max_f64(jacobi_spectral_radius(&a));
     let s = Smoother::new(&a, opts.smoother, opts.chebyshev_degree, rho);
     Ok(Coarse::Smooth(a, s, plan))
+}
+
+/// Whether the level at `depth` (`n` rows over all ranks) and those below
+/// it are held whole on every rank: on several ranks, below a distributed
+/// level, when small (the same answer on every rank: global counts).
+fn replicate(comm: &dyn Comm, depth: usize, n: usize) -> bool {
+    comm.size() > 1 && depth > 0 && n <= REPLICATE_ROWS
 }
 
 /// `owned_block` for a matrix given by value: no copy when there are no

@@ -16,6 +16,7 @@
 use std::borrow::Cow;
 
 use super::aggregation::{prolongator_with, tentative_values, UNAGGREGATED};
+use super::Preconditioner;
 use crate::linalg::csr::CsrMatrix;
 use crate::linalg::dense_lu::DenseLu;
 use crate::linalg::LinalgError;
@@ -421,6 +422,62 @@ fn gather_ragged(comm: &dyn Comm, mut local: Vec<u64>) -> Vec<Vec<u64>> {
         .collect()
 }
 
+/// Collective: every rank's rows of a level (`a`, columns numbered as
+/// `plan`'s halo-extended arrays) as one matrix in the global numbering
+/// (rank order), on every rank; with the global start of every rank's
+/// unknowns (total last) and the global number of each of this rank's
+/// columns.
+fn gather_level(
+    comm: &dyn Comm,
+    a: &CsrMatrix,
+    plan: &HaloPlan,
+) -> Result<(CsrMatrix, Vec<usize>, Vec<u64>), LinalgError> {
+    let n = a.n_rows;
+    let offsets = offsets(comm, n);
+    let start = offsets[comm.rank()] as u64;
+    let own: Vec<u64> = (0..n as u64).map(|i| start + i).collect();
+    // Global index of every column: ghosts learn theirs from the owner.
+    let global = plan.extend(comm, &own);
+    let mut msg = Vec::new();
+    for i in 0..n {
+        let (c, v) = a.row(i);
+        msg.push(c.len() as u64);
+        for (&j, &x) in c.iter().zip(v) {
+            msg.push(global[j as usize]);
+            msg.push(x.to_bits());
+        }
+    }
+    let ng = offsets.last().copied().unwrap_or(0);
+    let mut rows: Vec<Vec<(u32, f64)>> = Vec::with_capacity(ng);
+    for (q, m) in gather_ragged(comm, msg).iter().enumerate() {
+        let mut words = m.iter().copied();
+        for _ in offsets[q]..offsets[q + 1] {
+            let len = words.next().ok_or_else(|| short_message(q))? as usize;
+            let mut row = Vec::with_capacity(len);
+            for _ in 0..len {
+                let (Some(j), Some(x)) = (words.next(), words.next()) else {
+                    return Err(short_message(q));
+                };
+                if j as usize >= ng {
+                    return Err(LinalgError::Build(format!(
+                        "coarse column {j} from rank {q} outside 0..{ng}"
+                    )));
+                }
+                row.push((j as u32, f64::from_bits(x)));
+            }
+            row.sort_by_key(|e| e.0);
+            rows.push(row);
+        }
+    }
+    let m = CsrMatrix::from_rows(ng, ng, |i, cols, vals| {
+        for &(j, x) in &rows[i] {
+            cols.push(j);
+            vals.push(x);
+        }
+    })?;
+    Ok((m, offsets, global))
+}
+
 /// The coarsest operator of all ranks, factorised on every rank (the same
 /// matrix, so the same factors and the same success everywhere).
 #[derive(Debug, Clone)]
@@ -440,56 +497,14 @@ impl GatheredLu {
         a: &CsrMatrix,
         plan: &HaloPlan,
     ) -> Result<Option<Self>, LinalgError> {
-        let n = a.n_rows;
-        let offsets = offsets(comm, n);
-        let rank = comm.rank();
-        let start = offsets[rank] as u64;
-        let own: Vec<u64> = (0..n as u64).map(|i| start + i).collect();
-        // Global index of every column: ghosts learn theirs from the owner.
-        let global = plan.extend(comm, &own);
-        let mut msg = Vec::new();
-        for i in 0..n {
-            let (c, v) = a.row(i);
-            msg.push(c.len() as u64);
-            for (&j, &x) in c.iter().zip(v) {
-                msg.push(global[j as usize]);
-                msg.push(x.to_bits());
-            }
-        }
-        let ng = offsets.last().copied().unwrap_or(0);
-        let mut rows: Vec<Vec<(u32, f64)>> = Vec::with_capacity(ng);
-        for (q, m) in gather_ragged(comm, msg).iter().enumerate() {
-            let mut words = m.iter().copied();
-            for _ in offsets[q]..offsets[q + 1] {
-                let len = words.next().ok_or_else(|| short_message(q))? as usize;
-                let mut row = Vec::with_capacity(len);
-                for _ in 0..len {
-                    let (Some(j), Some(x)) = (words.next(), words.next()) else {
-                        return Err(short_message(q));
-                    };
-                    if j as usize >= ng {
-                        return Err(LinalgError::Build(format!(
-                            "coarse column {j} from rank {q} outside 0..{ng}"
-                        )));
-                    }
-                    row.push((j as u32, f64::from_bits(x)));
-                }
-                row.sort_by_key(|e| e.0);
-                rows.push(row);
-            }
-        }
-        let m = CsrMatrix::from_rows(ng, ng, |i, cols, vals| {
-            for &(j, x) in &rows[i] {
-                cols.push(j);
-                vals.push(x);
-            }
-        })?;
+        let (m, offsets, _) = gather_level(comm, a, plan)?;
         let lu = DenseLu::new(&m).ok();
         // The same matrix on every rank gives the same outcome; the vote
         // makes the agreement explicit, so no rank can go on alone.
         if comm.any(lu.is_none()) {
             return Ok(None);
         }
+        let rank = comm.rank();
         Ok(lu.map(|lu| Self { lu, offsets, rank }))
     }
 
@@ -517,5 +532,82 @@ impl GatheredLu {
         self.lu.solve(&bg, &mut xg);
         let lo = self.offsets[self.rank];
         x[..b.len()].copy_from_slice(&xg[lo..lo + b.len()]);
+    }
+}
+
+/// The lower levels of a distributed hierarchy held whole on every rank:
+/// from a level small enough (see [`REPLICATE_ROWS`]) the operator of all
+/// ranks is gathered once at set-up and every rank builds the same serial
+/// hierarchy below it. A cycle then reaches it with one all-gather of the
+/// restricted residual and needs no communication below, where each
+/// distributed level would cost four exchanges per cycle (two halos, the
+/// restriction's contributions to other ranks, the prolongation's ghosts)
+/// and the coarsest a gather. Every rank repeats the same (small) work.
+#[derive(Debug, Clone)]
+pub(super) struct Replicated {
+    tail: std::sync::Arc<super::AmgPreconditioner>,
+    /// Global number of each entry of this rank's halo-extended vectors of
+    /// the level (owned, then ghosts).
+    global: Vec<u32>,
+    /// Every rank's `global`, in rank order.
+    all: Vec<Vec<u32>>,
+}
+
+/// A level of at most this many rows (over all ranks) below a distributed
+/// one is replicated ([`Replicated`]). Its cost per cycle is one sweep of
+/// the level and those below it on every rank: at 8192 rows that is a few
+/// per cent of a fine-level sweep at the sizes that run on several ranks
+/// (3D dam break at 184k particles: second level 7.4k rows, ≈ 3 % of the
+/// fine level's entries), against six exchanges per cycle saved per
+/// replicated level. The gathered residual is at most this many values.
+pub(super) const REPLICATE_ROWS: usize = 8192;
+
+impl Replicated {
+    /// Collective: gathers the level `a` (this rank's rows, halo `plan`)
+    /// and builds the serial hierarchy of it with `opts` on every rank
+    /// (the same matrix, so the same hierarchy and the same fallbacks
+    /// everywhere: no vote needed).
+    pub(super) fn new(
+        comm: &dyn Comm,
+        a: &CsrMatrix,
+        plan: &HaloPlan,
+        opts: &super::AmgOptions,
+    ) -> Result<Self, LinalgError> {
+        let (m, _, global) = gather_level(comm, a, plan)?;
+        let global: Vec<u32> = global.into_iter().map(|g| g as u32).collect();
+        let all = gather_ragged(comm, global.iter().map(|&g| g as u64).collect())
+            .into_iter()
+            .map(|v| v.into_iter().map(|g| g as u32).collect())
+            .collect();
+        let tail = super::AmgPreconditioner::build_owned(m, opts)?;
+        Ok(Self {
+            tail: std::sync::Arc::new(tail),
+            global,
+            all,
+        })
+    }
+
+    /// Collective (one all-gather): `b` holds this rank's contributions to
+    /// the level's right-hand side at its owned and ghost entries (the
+    /// restriction of its fine rows, not yet summed over ranks); `x`
+    /// receives the solution at the same entries. Contributions are summed
+    /// in rank order, so every rank solves the same right-hand side.
+    pub(super) fn solve(&self, comm: &dyn Comm, b: &[f64], x: &mut [f64]) {
+        assert_eq!(b.len(), self.global.len(), "replicated level: b length");
+        let width = self.all.iter().map(Vec::len).max().unwrap_or(0);
+        let mut msg: Vec<u64> = b.iter().map(|v| v.to_bits()).collect();
+        msg.resize(width, 0);
+        let gathered = comm.all_gather_u64(&msg);
+        let mut bg = vec![0.0; self.tail.n()];
+        for (q, idx) in self.all.iter().enumerate() {
+            for (&g, &w) in idx.iter().zip(&gathered[q * width..]) {
+                bg[g as usize] += f64::from_bits(w);
+            }
+        }
+        let mut xg = vec![0.0; bg.len()];
+        self.tail.apply(&bg, &mut xg);
+        for (xi, &g) in x.iter_mut().zip(&self.global) {
+            *xi = xg[g as usize];
+        }
     }
 }

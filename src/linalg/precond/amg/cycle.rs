@@ -34,6 +34,7 @@ impl AmgPreconditioner {
             match &self.coarse {
                 Coarse::Lu(lu) => lu.solve(b, &mut x[..b.len()]),
                 Coarse::Gathered(g) => g.solve(comm, b, x),
+                Coarse::Replicated(t) => t.solve(comm, b, x),
                 Coarse::Smooth(a, s, plan) => {
                     let w = &mut work[0];
                     let halo = ghost_refresh(plan.as_ref(), comm, a.n_rows);
@@ -55,8 +56,11 @@ impl AmgPreconditioner {
         halo(x);
         lev.a.residual(b, x, &mut w.r);
         lev.r.matvec(&w.r, &mut w.bc);
-        let nc = lev.n_agg;
-        let down = (!lev.down.peers.is_empty()).then_some(&lev.down);
+        // A replicated level below sums the contributions and returns the
+        // ghosts itself.
+        let whole = l + 1 == self.levels.len() && matches!(self.coarse, Coarse::Replicated(_));
+        let nc = if whole { w.bc.len() } else { lev.n_agg };
+        let down = (!whole && !lev.down.peers.is_empty()).then_some(&lev.down);
         if let Some(d) = down {
             add_to_owners(d, comm, &mut w.bc);
         }
