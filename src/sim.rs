@@ -189,6 +189,27 @@ impl<const D: usize> Simulation<D> {
             .collect()
     }
 
+    /// Collective: probe values over the first `n_owned` particles of every
+    /// rank (the owned ones; ghosts would count twice), with the walls at
+    /// the current time. Time-averaged probes are refused on several ranks
+    /// (`parallel::ranked`), so every value is instantaneous.
+    pub fn probe_values_in(&self, n_owned: usize, comm: &dyn Comm) -> Vec<f64> {
+        let p = &self.state.particles;
+        self.probes
+            .iter()
+            .map(|probe| {
+                output::probes::evaluate_in(
+                    &self.carried_probe(probe),
+                    &p.position[..n_owned],
+                    &p.pressure[..n_owned],
+                    &p.velocity[..n_owned],
+                    self.params.spacing,
+                    comm,
+                )
+            })
+            .collect()
+    }
+
     fn instantaneous(&self, probe: &Probe<D>, particles: &Particles<D>) -> f64 {
         let p = self.carried_probe(probe);
         output::probes::evaluate(&p, particles, self.params.spacing)
@@ -416,12 +437,65 @@ pub fn write_frame<const D: usize>(
     p: &Particles<D>,
     m: &crate::boundary::WallMarkers<D>,
 ) -> Result<()> {
-    let n = p.len();
+    FrameArrays::new(p, p.len(), Some(m)).write(path)
+}
+
+/// The arrays of a frame: the first `n` particles of `p`, then the wall
+/// markers when given (a piece of a frame on several ranks holds its
+/// rank's owned particles, and one piece the markers).
+pub struct FrameArrays {
+    points: Vec<[f64; 3]>,
+    velocity: Vec<[f64; 3]>,
+    normal: Vec<[f64; 3]>,
+    pressure: Vec<f64>,
+    nd: Vec<f64>,
+    kind: Vec<u8>,
+    surface: Vec<u8>,
+    id: Vec<i64>,
+}
+
+impl FrameArrays {
+    pub fn new<const D: usize>(
+        p: &Particles<D>,
+        n: usize,
+        markers: Option<&crate::boundary::WallMarkers<D>>,
+    ) -> Self {
+        let empty = crate::boundary::WallMarkers::<D>::default();
+        let m = markers.unwrap_or(&empty);
+        arrays(p, n, m)
+    }
+
+    /// The point cloud over these arrays (also the template of a `.pvtu`).
+    pub fn cloud(&self) -> PointCloud<'_> {
+        PointCloud::new(&self.points)
+            .with("pressure", Field::F64(&self.pressure))
+            .with("velocity", Field::Vec3(&self.velocity))
+            .with("kind", Field::U8(&self.kind))
+            .with("number_density", Field::F64(&self.nd))
+            .with("free_surface", Field::U8(&self.surface))
+            .with("id", Field::I64(&self.id))
+            .with("normal", Field::Vec3(&self.normal))
+    }
+
+    /// Writes them as one `.vtu`, atomically.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        output::write_vtu(path, &self.cloud())
+    }
+}
+
+fn arrays<const D: usize>(
+    p: &Particles<D>,
+    n: usize,
+    m: &crate::boundary::WallMarkers<D>,
+) -> FrameArrays {
     let total = n + m.len();
-    let points: Vec<[f64; 3]> = p.position.iter().chain(&m.position).map(to_xyz).collect();
+    let points: Vec<[f64; 3]> = p.position[..n]
+        .iter()
+        .chain(&m.position)
+        .map(to_xyz)
+        .collect();
     // Markers of walls at rest store no velocity (`WallMarkers::velocity_of`).
-    let velocity: Vec<[f64; 3]> = p
-        .velocity
+    let velocity: Vec<[f64; 3]> = p.velocity[..n]
         .iter()
         .copied()
         .chain((0..m.len()).map(|k| m.velocity_of(k)))
@@ -430,33 +504,33 @@ pub fn write_frame<const D: usize>(
     let normal: Vec<[f64; 3]> = std::iter::repeat_n([0.0; 3], n)
         .chain(m.normal.iter().map(to_xyz))
         .collect();
-    let mut pressure = p.pressure.clone();
+    let mut pressure = p.pressure[..n].to_vec();
     pressure.resize(total, 0.0);
-    let mut nd = p.number_density.clone();
+    let mut nd = p.number_density[..n].to_vec();
     nd.resize(total, 0.0);
     let kind: Vec<u8> = std::iter::repeat_n(Kind::Fluid as u8, n)
         .chain(std::iter::repeat_n(Kind::WallMarker as u8, m.len()))
         .collect();
-    let surface: Vec<u8> = p
-        .free_surface
+    let surface: Vec<u8> = p.free_surface[..n]
         .iter()
         .map(|&s| s as u8)
         .chain(std::iter::repeat_n(0, m.len()))
         .collect();
     // Markers get ids after the largest particle id, tagged negative so
     // they never collide with particle ids.
-    let id: Vec<i64> =
-        p.id.iter()
-            .map(|&i| i as i64)
-            .chain((0..m.len() as i64).map(|k| -(k + 1)))
-            .collect();
-    let cloud = PointCloud::new(&points)
-        .with("pressure", Field::F64(&pressure))
-        .with("velocity", Field::Vec3(&velocity))
-        .with("kind", Field::U8(&kind))
-        .with("number_density", Field::F64(&nd))
-        .with("free_surface", Field::U8(&surface))
-        .with("id", Field::I64(&id))
-        .with("normal", Field::Vec3(&normal));
-    output::write_vtu(path, &cloud)
+    let id: Vec<i64> = p.id[..n]
+        .iter()
+        .map(|&i| i as i64)
+        .chain((0..m.len() as i64).map(|k| -(k + 1)))
+        .collect();
+    FrameArrays {
+        points,
+        velocity,
+        normal,
+        pressure,
+        nd,
+        kind,
+        surface,
+        id,
+    }
 }

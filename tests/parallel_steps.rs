@@ -244,3 +244,73 @@ fn dam_break_3d_on_two_and_three_ranks_matches_serial() {
     let setup = || common::setup3(DAM_3D, SETS_3D);
     ranks_match_serial("3D", &reference, setup, steps, (l0, u0, p0));
 }
+
+/// Ids of a `.vtu` frame, exactly (the `id` array is Int64).
+fn frame_ids(path: &std::path::Path) -> Vec<i64> {
+    let f = mpsbem::output::read_vtu(path).expect("frame reads");
+    f.array("id")
+        .and_then(|a| a.integers.clone())
+        .expect("integer id array")
+}
+
+/// Runs the 2D dam break to `end` on `ranks` thread ranks with output into
+/// `out`; returns the frames the `.pvd` lists.
+fn run_with_output(ranks: usize, out: &std::path::Path, sets: &[&str]) -> Vec<String> {
+    ThreadComm::run_owned(ranks, |c| {
+        let s = common::setup2(DAM_2D, sets);
+        let mut sim = RankedSimulation::new(s, Box::new(c), None).expect("ranked setup");
+        sim.run(out, true).expect("run with output");
+    });
+    let pvd = mpsbem::output::PvdCollection::load(out.join("particles.pvd"), f64::INFINITY)
+        .expect("pvd reads");
+    pvd.entries().iter().map(|e| e.file.clone()).collect()
+}
+
+/// Output on two ranks: every frame is a `.pvtu` naming one `.vtu` piece
+/// per rank, and the pieces together hold exactly the particles (fluid ids
+/// and wall markers) of the same frame written by one rank, which writes
+/// plain `.vtu` frames as a serial run does. Both ranks' pieces hold fluid
+/// particles (the decomposition shows), and no temporary file is left.
+#[test]
+fn two_rank_frames_are_pieces_holding_the_one_rank_particles() {
+    let sets = [
+        "time.end=0.02",
+        "output.interval=0.01",
+        "solver.rel_tol=1e-10",
+        "solver.max_iter=2000",
+    ];
+    let (d1, d2) = (
+        common::tmp::tmpdir("pieces_n1"),
+        common::tmp::tmpdir("pieces_n2"),
+    );
+    let one = run_with_output(1, &d1, &sets);
+    let two = run_with_output(2, &d2, &sets);
+    assert!(one.len() >= 3, "frames at 0, 0.01, 0.02: {one:?}");
+    assert_eq!(one.len(), two.len(), "frame counts differ");
+    for (f1, f2) in one.iter().zip(&two) {
+        assert!(f1.ends_with(".vtu"), "one rank writes plain frames: {f1}");
+        assert!(f2.ends_with(".pvtu"), "two ranks write an index: {f2}");
+        let mut ids1 = frame_ids(&d1.join(f1));
+        let pieces = mpsbem::output::pvtu_pieces(&d2.join(f2)).expect("pvtu reads");
+        assert_eq!(pieces.len(), 2, "{f2}: one piece per rank");
+        let mut ids2 = Vec::new();
+        for p in &pieces {
+            let ids = frame_ids(p);
+            assert!(
+                ids.iter().any(|&i| i >= 0),
+                "{}: a rank's piece without fluid particles",
+                p.display()
+            );
+            ids2.extend(ids);
+        }
+        ids1.sort_unstable();
+        ids2.sort_unstable();
+        assert_eq!(ids1, ids2, "{f2}: pieces hold other particles than {f1}");
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&*d2)
+        .expect("output dir")
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}

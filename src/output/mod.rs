@@ -5,6 +5,7 @@
 //! | [`atomic`] | write to `name.tmp`, then rename: no half-written file ever carries the final name |
 //! | [`vtk`] | `.vtu` particle frames (VTK XML UnstructuredGrid, one VTK_VERTEX per particle) |
 //! | [`pvd`] | `.pvd` time collection, rewritten after every frame |
+//! | [`pvtu`] | `.pvtu` index of a frame written as one `.vtu` piece per rank |
 //! | [`vtk_read`] | minimal reader for our `.vtu` (tests, solver integration tests, user tools) |
 //! | [`csv`] | time-series CSV, whole file rewritten atomically at each flush |
 //! | [`summary`] | `summary.json` run statistics |
@@ -34,6 +35,7 @@ pub mod csv;
 pub mod plot;
 pub mod probes;
 pub mod pvd;
+pub mod pvtu;
 pub mod summary;
 pub mod vtk;
 pub mod vtk_read;
@@ -42,6 +44,7 @@ pub use atomic::{write_atomic, write_atomic_synced, AtomicWriter};
 pub use csv::{read_csv, TimeSeriesCsv};
 pub use plot::{plot_xy, Series, Style};
 pub use pvd::{PvdCollection, PvdEntry};
+pub use pvtu::{pvtu_pieces, write_pvtu};
 pub use summary::{write_json, RunSummary};
 pub use vtk::{pad_xyz, write_vtu, Field, PointCloud};
 pub use vtk_read::{read_vtu, DataArray, VtuFile};

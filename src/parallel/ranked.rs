@@ -1,14 +1,15 @@
 //! [`RankedSimulation`]: a [`Simulation`] on one rank of several. Every rank
 //! builds the whole case, keeps its slab's particles, and steps them with a
-//! [`SlabExchange`]; output is gathered to rank 0, which writes the same
-//! files as a serial run (frames in id order, probes over all particles,
-//! the summary with global counts).
+//! [`SlabExchange`].
 //!
-//! Why a gather rather than one `.vtu` piece per rank: the frames are
-//! written at output intervals only, a gather is one message per rank, and
-//! the result is one file per frame that any reader (and the serial-vs-
-//! parallel comparison in `.ci/mpi-tests`) takes as it is. At cluster
-//! sizes the root's memory would limit this; pieces are the next step.
+//! Output on several ranks: each frame is one `.vtu` piece per rank
+//! (`particles_NNNNN_RRRR.vtu`, the rank's owned particles; rank 0's also
+//! holds the wall markers, which every rank has) and a `.pvtu` index by
+//! rank 0 (`particles_NNNNN.pvtu`), which `particles.pvd` lists; probes
+//! are reduced over the ranks' owned particles; rank 0 writes the probe
+//! table and the summary with global counts. No rank holds the whole
+//! frame, so output scales with the run. On one rank the run writes plain
+//! `.vtu` frames, gathered exactly as a serial run writes them.
 
 use super::slab_exchange::{SlabCounters, SlabExchange};
 use super::{Comm, Migratable, RebalancePolicy};
@@ -17,7 +18,7 @@ use crate::linalg::LinearSolver;
 use crate::mps::step::{StepFailure, StepStats};
 use crate::output::{self, PvdCollection, RunSummary, TimeSeriesCsv};
 use crate::particles::Particles;
-use crate::sim::{write_frame, RunFailure, Simulation};
+use crate::sim::{write_frame, FrameArrays, RunFailure, Simulation};
 use anyhow::{bail, Context, Result};
 use std::path::Path;
 use std::time::Instant;
@@ -146,14 +147,23 @@ impl<const D: usize> RankedSimulation<D> {
         Some(all)
     }
 
-    /// Collective: runs to the end time, rank 0 writing frames (gathered),
-    /// probes and the summary into `out` like a serial run. Returns the
+    /// Collective: runs to the end time, writing frames (see the module
+    /// docs), and on rank 0 probes and the summary, into `out`. Returns the
     /// summary on rank 0.
     pub fn run(&mut self, out: &Path, quiet: bool) -> Result<Option<RunSummary>> {
         let root = self.comm().is_root();
+        // Every rank writes its pieces there; a rank that cannot create it
+        // stops every rank (the others would wait for it in the first step).
+        let made = std::fs::create_dir_all(out)
+            .with_context(|| format!("cannot create output directory {}", out.display()));
+        if self.comm().any(made.is_err()) {
+            made?;
+            bail!(
+                "cannot create output directory {} on another rank",
+                out.display()
+            );
+        }
         let mut writer = if root {
-            std::fs::create_dir_all(out)
-                .with_context(|| format!("cannot create output directory {}", out.display()))?;
             let names: Vec<&str> = self.sim.probes.iter().map(|p| p.name()).collect();
             let probes = TimeSeriesCsv::create(out.join("probes.csv"), &names)?.flush_every(1);
             Some(RootWriter {
@@ -170,7 +180,8 @@ impl<const D: usize> RankedSimulation<D> {
             indicatif::ProgressBar::hidden()
         };
         let started = Instant::now();
-        self.output(out, writer.as_mut())?;
+        let mut frames = 0;
+        self.output(out, writer.as_mut(), &mut frames)?;
         let mut next_output = self.sim.output_interval;
         let end = self.sim.end_time;
         while self.sim.time < end - 1e-12 {
@@ -185,7 +196,7 @@ impl<const D: usize> RankedSimulation<D> {
                 return Err(fail.into());
             }
             if self.sim.time >= next_output - 1e-12 || self.sim.time >= end - 1e-12 {
-                self.output(out, writer.as_mut())?;
+                self.output(out, writer.as_mut(), &mut frames)?;
                 next_output += self.sim.output_interval;
             }
             if self.sim.steps.is_multiple_of(10) {
@@ -241,9 +252,60 @@ impl<const D: usize> RankedSimulation<D> {
         Ok(Some(s))
     }
 
+    /// Collective: writes frame number `*frames` (when frames are on) and,
+    /// on rank 0, a probe row. One rank: gathered plain `.vtu`; several:
+    /// pieces and a `.pvtu`.
+    fn output(
+        &self,
+        out: &Path,
+        mut writer: Option<&mut RootWriter>,
+        frames: &mut usize,
+    ) -> Result<()> {
+        if self.comm().size() == 1 {
+            return self.output_gathered(out, writer);
+        }
+        let time = self.sim.time;
+        if self.sim.write_vtk {
+            let name = self.write_pieces(out, *frames)?;
+            if let Some(w) = writer.as_deref_mut() {
+                w.pvd.push(time, &name)?;
+            }
+            *frames += 1;
+        }
+        let values = self.sim.probe_values_in(self.ex.n_owned(), self.comm());
+        if let Some(w) = writer {
+            w.probes.push(time, &values)?;
+        }
+        Ok(())
+    }
+
+    /// Collective: this rank's piece of frame `frame`, then (rank 0) the
+    /// `.pvtu` naming every rank's piece; returns the `.pvtu`'s file name.
+    /// A piece that fails to write fails the output on every rank (the
+    /// vote is also what keeps the index from naming a piece not yet
+    /// renamed into place).
+    fn write_pieces(&self, out: &Path, frame: usize) -> Result<String> {
+        let comm = self.comm();
+        let piece = |r: usize| format!("particles_{frame:05}_{r:04}.vtu");
+        let st = &self.sim.state;
+        let markers = comm.is_root().then_some(&st.markers);
+        let arrays = FrameArrays::new(&st.particles, self.ex.n_owned(), markers);
+        let written = arrays.write(&out.join(piece(comm.rank())));
+        if comm.any(written.is_err()) {
+            written?;
+            bail!("writing frame {frame} failed on another rank");
+        }
+        let name = format!("particles_{frame:05}.pvtu");
+        if comm.is_root() {
+            let pieces: Vec<String> = (0..comm.size()).map(piece).collect();
+            output::write_pvtu(&out.join(&name), &arrays.cloud(), &pieces)?;
+        }
+        Ok(name)
+    }
+
     /// Collective: gathers the particles and, on rank 0, writes a frame and
     /// a probe row.
-    fn output(&self, out: &Path, writer: Option<&mut RootWriter>) -> Result<()> {
+    fn output_gathered(&self, out: &Path, writer: Option<&mut RootWriter>) -> Result<()> {
         let all = self.gather();
         let (Some(w), Some(all)) = (writer, all) else {
             return Ok(());
