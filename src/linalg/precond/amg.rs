@@ -61,6 +61,15 @@
 //! post-smoothing), one for restriction (contributions to other ranks'
 //! aggregates go to their owners) and one for prolongation. On one rank
 //! none of it runs: the serial hierarchy is the same code, bit for bit.
+//!
+//! Below at least one distributed level, a level of at most
+//! `amg_dist::REPLICATE_ROWS` rows over all ranks is gathered once at
+//! set-up and every rank builds the same serial hierarchy from it
+//! (`Coarse::Replicated`): the level above then hands it its unsummed
+//! restriction in one all-gather and reads back the solution at its owned
+//! and ghost unknowns, so the levels below cost no exchange and the
+//! coarsest no gather of its own (2D, 20k unknowns, 2 ranks: 9 → 3
+//! synchronisation points per cycle, `tests/parallel_ranks.rs`).
 
 use std::sync::Mutex;
 
