@@ -112,7 +112,7 @@ pub fn bicgstab(
     );
 
     // On several ranks every global sum is a synchronisation point, so the
-    // iteration takes two instead of four (`fused`; see `Sums`). One rank
+    // iteration takes two instead of four (see `Sums::Fused`). One rank
     // keeps the sums of the vectors themselves: there they cost nothing,
     // and the serial results stay those of the textbook recurrences.
     let sums = if comm.size() > 1 {
