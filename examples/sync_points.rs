@@ -23,7 +23,18 @@ use mpsbem::parallel::ThreadComm;
 fn row<const D: usize>(label: &str, c: &Cloud<D>) {
     let a = c.ppe_matrix(&PpeParams::default()).expect("assembly");
     let serial = AmgPreconditioner::build(&a, &AmgOptions::default()).expect("amg");
-    let levels: Vec<usize> = serial.level_info().iter().map(|l| l.n).collect();
+    let info = serial.level_info();
+    let levels: Vec<usize> = info.iter().map(|l| l.n).collect();
+    // Entries of each level below the finest relative to the finest: what
+    // a rank repeats per cycle when that level and those below it are
+    // replicated.
+    let below: Vec<String> = (1..info.len())
+        .map(|k| {
+            let nnz: usize = info[k..].iter().map(|l| l.nnz).sum();
+            format!("{:.3}", nnz as f64 / info[0].nnz as f64)
+        })
+        .collect();
+    println!("{label}: entries from level k down / finest level's: {below:?}");
     let l = levels.len() as u64;
     let old = 6 + 2 * (4 * (l - 1) + 1);
     for p in [2, 3] {

@@ -554,12 +554,15 @@ pub(super) struct Replicated {
 }
 
 /// A level of at most this many rows (over all ranks) below a distributed
-/// one is replicated ([`Replicated`]). Its cost per cycle is one sweep of
-/// the level and those below it on every rank: at 8192 rows that is a few
-/// per cent of a fine-level sweep at the sizes that run on several ranks
-/// (3D dam break at 184k particles: second level 7.4k rows, ≈ 3 % of the
-/// fine level's entries), against six exchanges per cycle saved per
-/// replicated level. The gathered residual is at most this many values.
+/// one is replicated ([`Replicated`]). Every rank then repeats the work
+/// of that level and those below it, in proportion to their entries:
+/// measured on PPE-like lattices of the efficiency runs' sizes
+/// (`examples/sync_points`), from the third level down 1.8 % (2D, 100k
+/// rows; third level 1.2k rows) and 1.2 % (3D, 185k; 0.9k) of the finest
+/// level's entries, from the second level down 17 % and 15 % (11k and
+/// 13k rows): the first is cheap against the four exchanges per cycle it
+/// saves, the second would slow each 2-rank cycle by about 15 %. The
+/// gathered residual is at most this many values.
 pub(super) const REPLICATE_ROWS: usize = 8192;
 
 impl Replicated {
