@@ -560,8 +560,9 @@ pub(super) struct Replicated {
 /// (`examples/sync_points`), from the third level down 1.8 % (2D, 100k
 /// rows; third level 1.2k rows) and 1.2 % (3D, 185k; 0.9k) of the finest
 /// level's entries, from the second level down 17 % and 15 % (11k and
-/// 13k rows): the first is cheap against the four exchanges per cycle it
-/// saves, the second would slow each 2-rank cycle by about 15 %. The
+/// 13k rows): the first is cheap against the six exchanges per cycle it
+/// saves (the third level's four, the second's two around it), the second
+/// would add about 15 % to each rank's work per 2-rank cycle. The
 /// gathered residual is at most this many values.
 pub(super) const REPLICATE_ROWS: usize = 8192;
 
