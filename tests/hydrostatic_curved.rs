@@ -241,17 +241,18 @@ fn hydrostatic_sphere_3d_pressure_matches_depth() {
     check_fit("3D sphere", &h, l0);
 }
 
-/// The bound on spurious flow in the curved tank (1 % of sqrt(gH)).
-/// Not met: 0.07–0.14 sqrt(gH) over 1–2 s with the defaults; 0.10 with the
-/// corrected gradient and hydrostatic mirrors, slowly decaying (≈ 0.04 by
-/// 6 s); 0.32 with all the still-water options, whose shifting drives a
-/// steady flow up the wall next to the contact lines (time mean 0.09
-/// sqrt(gH)). The turned square below fails the same way, so the cause is
-/// the particle arrangement, not the curvature (module doc).
+/// The still-water options with the free-surface pressure extrapolated to
+/// the estimated surface (`mps.surface_pressure`, `mps::free_surface`):
+/// without it, `P = 0` at the surface particles' centres, l0/2 and more
+/// below the surface, and this tank reads dP/dz = 1.053 ρg (band errors
+/// down to −2.3 % of ρgH); with it 0.989 ρg and every band within 0.9 %.
+/// The bound is the module's 3 %, and the fit's: the pressure must follow
+/// depth from the measured top.
 #[test]
-#[ignore = "known failure: still water churns at ≈ 0.1 sqrt(gH) away from the aligned lattice (not a curvature effect)"]
-fn hydrostatic_circle_2d_velocities_stay_small() {
-    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &[]);
+fn hydrostatic_circle_2d_surface_pressure_matches_depth() {
+    let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
+    sets.push(SURFACE_PRESSURE);
+    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &sets);
     let c = Vector::<2>::new(0.2, 0.2);
     let h = measure(
         &mut sim,
@@ -261,6 +262,40 @@ fn hydrostatic_circle_2d_velocities_stay_small() {
         |x| (x[0] - c[0]).abs() < 0.1,
     )
     .expect("run");
+    let l0 = sim.params.spacing;
+    report("2D circle, surface pressure", &h, l0);
+    check_bands("2D circle, surface pressure", &h);
+    check_fit("2D circle, surface pressure", &h, l0);
+}
+
+/// The surface condition at the estimated surface, without the scan test
+/// (which made these tanks blow up: `papers/near_wall_flow/`).
+const SURFACE_PRESSURE: &str = "mps.surface_pressure=(max_depth: 2.0, scan: None)";
+
+/// The bound on spurious flow in the curved tank (1 % of sqrt(gH)).
+/// Not met: 0.07–0.14 sqrt(gH) over 1–2 s with the defaults; 0.10 with the
+/// corrected gradient and hydrostatic mirrors, slowly decaying (≈ 0.04 by
+/// 6 s); 0.32 with all the still-water options, whose shifting drives a
+/// steady flow up the wall next to the contact lines (time mean 0.09
+/// sqrt(gH)). The turned square below fails the same way, so the cause is
+/// the particle arrangement, not the curvature (module doc). With the
+/// surface pressure at the estimated surface (run here): 0.111 against
+/// 0.141 without it, with the defaults; 0.284 against 0.283 with the
+/// still-water options.
+#[test]
+#[ignore = "known failure: still water churns at ≈ 0.1 sqrt(gH) away from the aligned lattice (0.11 with mps.surface_pressure)"]
+fn hydrostatic_circle_2d_velocities_stay_small() {
+    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &[SURFACE_PRESSURE]);
+    let c = Vector::<2>::new(0.2, 0.2);
+    let h = measure(
+        &mut sim,
+        1.0,
+        2.0,
+        |x| (x - c).norm() >= 0.2,
+        |x| (x[0] - c[0]).abs() < 0.1,
+    )
+    .expect("run");
+    report("2D circle", &h, sim.params.spacing);
     assert!(
         h.max_speed_over_sqrt_gh < 0.01,
         "spurious speed {} sqrt(gH)",
@@ -272,14 +307,15 @@ fn hydrostatic_circle_2d_velocities_stay_small() {
 /// with the still-water options that meet it in the aligned box
 /// (`tests/hydrostatic.rs`). The walls are flat, so the tangent-plane
 /// mirrors are exact, and the water still churns (0.24 sqrt(gH), time mean
-/// 0.09): a flat-walled reproducer of the circle's failure.
+/// 0.09; 0.43 in this test at the commit that added the surface pressure):
+/// a flat-walled reproducer of the circle's failure. With the surface
+/// pressure at the estimated surface (run here): 0.32.
 #[test]
-#[ignore = "known failure: still water churns at ≈ 0.2 sqrt(gH) away from the aligned lattice"]
+#[ignore = "known failure: still water churns at ≈ 0.3 sqrt(gH) away from the aligned lattice (0.32 with mps.surface_pressure)"]
 fn hydrostatic_turned_box_2d_velocities_stay_small() {
-    let mut sim = common::sim2(
-        "cases2d/hydrostatic_turned_box.ron",
-        common::STILL_WATER_OPTIONS,
-    );
+    let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
+    sets.push(SURFACE_PRESSURE);
+    let mut sim = common::sim2("cases2d/hydrostatic_turned_box.ron", &sets);
     let c = Vector::<2>::new(0.3, 0.3);
     let (sin, cos) = 20f64.to_radians().sin_cos();
     // Outside the square: beyond a half side along either turned axis.

@@ -494,6 +494,15 @@ pub struct MpsSpec {
     /// density it does not flicker when a surface particle sinks slightly.
     /// Default none (density criterion only).
     pub surface_count: Option<f64>,
+    /// Free-surface pressure at the estimated surface instead of `P = 0` at
+    /// the flagged particles' centres (`mps::free_surface`): each flagged
+    /// particle's distance to the surface from its density deficit, its
+    /// Dirichlet pressure extrapolated over that distance with ρ g along
+    /// the outward normal, and a scan test that unflags particles with
+    /// water (or a wall's mirrors) beyond them, e.g. the fill's gaps along
+    /// a curved wall. Enable with e.g. `surface_pressure: Some((max_depth:
+    /// 2.0))`. Default none (`P = 0` at the centres).
+    pub surface_pressure: Option<SurfacePressureSpec>,
     /// Collision model; `None` to switch off. Default distance 0.85
     /// spacings, restitution 0.2: mirrors take part, so a particle closer
     /// than 0.425 l0 to a wall meets its own image. With `MinPressure`, at
@@ -556,6 +565,7 @@ impl Default for MpsSpec {
             surface_beta: 0.97,
             surface_radius: None,
             surface_count: None,
+            surface_pressure: None,
             collision: Some(CollisionSpec::default()),
             gradient: GradientModel::MinPressure,
             clamp_negative_pressure: true,
@@ -566,6 +576,55 @@ impl Default for MpsSpec {
             wall_pressure: crate::mps::params::WallPressure::Mirror,
             shifting: None,
             pressure_smoothing: None,
+        }
+    }
+}
+
+/// The surface pressure condition (`mps.surface_pressure`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SurfacePressureSpec {
+    /// Cap on the estimated distance to the surface, in spacings. Default
+    /// 2: with β = 0.97 at re = 3.1 the density test flags particles down
+    /// to ≈ 1.9 l0 below a flat surface (2D and 3D half-space profiles),
+    /// so the cap only bounds what a poor estimate can impose.
+    pub max_depth: f64,
+    /// Scan test; `None` to keep every particle the density test flags.
+    /// Default radius 3.1 spacings, half-angle 45°.
+    pub scan: Option<ScanSpec>,
+    /// Average each particle's distance to the surface over the surface
+    /// points of its surface neighbours (`mps::free_surface::averaged_depth`).
+    /// Default true.
+    pub average: bool,
+}
+
+impl Default for SurfacePressureSpec {
+    fn default() -> Self {
+        SurfacePressureSpec {
+            max_depth: 2.0,
+            scan: None,
+            average: true,
+        }
+    }
+}
+
+/// A flagged particle with a neighbour (real or mirror) within `radius`
+/// spacings, within `half_angle` degrees of its outward normal and at least
+/// `reach` spacings out along it, is not free surface.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScanSpec {
+    pub radius: f64,
+    pub reach: f64,
+    pub half_angle: f64,
+}
+
+impl Default for ScanSpec {
+    fn default() -> Self {
+        ScanSpec {
+            radius: 3.1,
+            reach: 1.0,
+            half_angle: 45.0,
         }
     }
 }

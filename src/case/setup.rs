@@ -118,6 +118,65 @@ pub(super) fn positive(x: f64, path: &str) -> Result<f64> {
     Ok(x)
 }
 
+/// `mps.surface_pressure` in absolute units, checked.
+fn surface_pressure<const D: usize>(
+    spec: &super::schema::SurfacePressureSpec,
+    l0: f64,
+    re: f64,
+) -> Result<crate::mps::free_surface::SurfacePressure> {
+    use crate::mps::free_surface::{HalfSpaceProfile, Scan, SurfacePressure};
+    let Some(profile) = HalfSpaceProfile::new::<D>(l0, re) else {
+        return field_err(
+            "mps.surface_pressure",
+            format!("has no half-space profile in {D}D (2D and 3D only)"),
+        );
+    };
+    let d = spec.max_depth;
+    if !(d.is_finite() && d >= 0.0 && d * l0 <= re) {
+        return field_err(
+            "mps.surface_pressure.max_depth",
+            format!("{d} must be in [0, re_density] spacings, e.g. 2"),
+        );
+    }
+    let scan = match &spec.scan {
+        None => None,
+        Some(s) => {
+            let radius = positive(s.radius, "mps.surface_pressure.scan.radius")?;
+            // Within the density radius, which the halo of a multi-rank run
+            // covers.
+            if radius * l0 > re * (1.0 + 1e-9) {
+                return field_err(
+                    "mps.surface_pressure.scan.radius",
+                    format!("{radius} must not exceed re_density spacings"),
+                );
+            }
+            if !(s.half_angle.is_finite() && s.half_angle > 0.0 && s.half_angle < 90.0) {
+                return field_err(
+                    "mps.surface_pressure.scan.half_angle",
+                    format!("{} must be in (0, 90) degrees, e.g. 45", s.half_angle),
+                );
+            }
+            if !(s.reach.is_finite() && s.reach >= 0.0 && s.reach < radius) {
+                return field_err(
+                    "mps.surface_pressure.scan.reach",
+                    format!("{} must be in [0, radius) spacings, e.g. 1", s.reach),
+                );
+            }
+            Some(Scan {
+                radius: radius * l0,
+                reach: s.reach * l0,
+                cos_half_angle: s.half_angle.to_radians().cos(),
+            })
+        }
+    };
+    Ok(SurfacePressure {
+        profile,
+        max_depth: d * l0,
+        scan,
+        average: spec.average,
+    })
+}
+
 /// More particles or markers than any machine holds (and than `check`
 /// could even count) are a typo in a spacing, not a case.
 const MAX_POINTS: f64 = 1e9;
@@ -292,6 +351,10 @@ where
                 );
             }
         }
+        let surface_pressure = match &m.surface_pressure {
+            None => None,
+            Some(spec) => Some(surface_pressure::<D>(spec, l0, re_n * l0)?),
+        };
         if !(m.compressibility.is_finite() && m.compressibility >= 0.0) {
             return field_err(
                 "mps.compressibility",
@@ -520,6 +583,7 @@ where
                 surface_beta: m.surface_beta,
                 surface_kernel,
                 surface_count: m.surface_count,
+                surface_pressure,
                 collision,
                 gradient: m.gradient,
                 clamp_negative_pressure: m.clamp_negative_pressure,

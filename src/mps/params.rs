@@ -73,6 +73,10 @@ pub struct MpsParams<const D: usize> {
     /// Optional neighbour-count criterion: a particle with fewer than this
     /// fraction of the lattice neighbour count is free surface too.
     pub surface_count: Option<f64>,
+    /// Pressure of free-surface particles extrapolated to the estimated
+    /// surface, with the scan test (`mps::free_surface`); `None`: `P = 0`
+    /// at the particle centres.
+    pub surface_pressure: Option<super::free_surface::SurfacePressure>,
     pub collision: Option<Collision>,
     pub gradient: GradientModel,
     /// Negative PPE pressures are set to zero before the gradient (tension

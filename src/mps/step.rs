@@ -12,6 +12,7 @@
 //! should keep particles in, so this is a safety net whose count the tests
 //! watch, not a repulsive force.
 
+use super::free_surface::{self, Decision, SurfacePressure};
 use super::neighborhood::Neighborhood;
 use super::operators::{
     gradient, local_minimum, number_density, velocity_laplacian_sum, GradientModel,
@@ -197,10 +198,39 @@ pub fn advance_with<const D: usize>(
             }
         })
         .collect();
-    // Ghosts take their owner's flags (their own neighbourhoods are cut
-    // at the halo edge); rows are cut to the surface only after that.
-    ex.flags(comm, &mut surface);
     let n_star: Vec<f64> = samples.iter().map(|s| s.n).collect();
+    // The surface condition at the estimated surface, if asked for: the
+    // scan test clears some flags, the others get a surface point.
+    let (normals, mut points, covered) = match &params.surface_pressure {
+        None => (Vec::new(), Vec::new(), Vec::new()),
+        Some(sp) => surface_points(sp, &nb, params, &n_star, &surface),
+    };
+    // Ghosts take their owner's flags and surface points (their own
+    // neighbourhoods are cut at the halo edge); rows are cut to the
+    // surface only after that.
+    ex.flags(comm, &mut surface);
+    let dirichlet = match &params.surface_pressure {
+        None => Vec::new(),
+        Some(sp) => {
+            let mut packed: Vec<Vector<D>> = points
+                .iter()
+                .map(|p| p.unwrap_or_else(|| Vector::<D>::repeat(f64::NAN)))
+                .collect();
+            ex.vectors(comm, &mut packed);
+            for ((p, q), &s) in points.iter_mut().zip(&packed).zip(&surface) {
+                *p = (s && q.iter().all(|v| v.is_finite())).then_some(*q);
+            }
+            let lines = SurfaceLines {
+                normals: &normals,
+                points: &points,
+                covered: &covered,
+                previous: &state.particles.pressure,
+            };
+            let mut values = surface_pressures(sp, &nb, params, &lines, &surface);
+            ex.scalars(comm, &mut values);
+            values
+        }
+    };
     let velocity_term: Vec<f64> = match term {
         ppe::VelocityTerm::None => Vec::new(),
         _ => samples.iter().map(|s| s.velocity_term).collect(),
@@ -211,13 +241,16 @@ pub fn advance_with<const D: usize>(
     stats.times.density += elapsed(&mut t);
 
     // 4. Pressure Poisson equation.
+    let mut b = ppe::source(params, &n_star, &surface, &velocity_term, &start, dt);
+    if !dirichlet.is_empty() {
+        free_surface::fold_dirichlet(&a, &surface, &dirichlet, &mut b);
+    }
     ppe::apply_surface(&mut a, &surface).map_err(|e| StepFailure::Matrix(e.to_string()))?;
-    let b = ppe::source(params, &n_star, &surface, &velocity_term, &start, dt);
     stats.times.assembly += elapsed(&mut t);
     let mut p = std::mem::take(&mut state.particles.pressure);
-    for (pi, &s) in p.iter_mut().zip(&surface) {
+    for (i, (pi, &s)) in p.iter_mut().zip(&surface).enumerate() {
         if s {
-            *pi = 0.0;
+            *pi = dirichlet.get(i).copied().unwrap_or(0.0);
         }
     }
     let solve = ex.solve_pressure(comm, solver, a, &b, &mut p);
@@ -313,6 +346,86 @@ pub fn advance_with<const D: usize>(
     ex.settle(comm, state);
     stats.times.search += elapsed(&mut t);
     Ok(stats)
+}
+
+/// The surface condition's first pass over the particles the density
+/// test flagged: their outward normal and surface point `x_i + d_i n̂_i`
+/// (both `None` without a normal, when covered, and off the surface), and
+/// whether the scan test found them covered.
+#[allow(clippy::type_complexity)]
+fn surface_points<const D: usize>(
+    sp: &SurfacePressure,
+    nb: &Neighborhood<D>,
+    params: &MpsParams<D>,
+    n_star: &[f64],
+    surface: &[bool],
+) -> (Vec<Option<Vector<D>>>, Vec<Option<Vector<D>>>, Vec<bool>) {
+    let (re, n0) = (params.kn.re, params.kn.n0);
+    let decisions: Vec<Option<Decision<D>>> = surface
+        .par_iter()
+        .enumerate()
+        .map(|(i, &s)| s.then(|| sp.decide(nb, i, re, n_star[i] / n0)))
+        .collect();
+    let mut normals = vec![None; surface.len()];
+    let mut points = vec![None; surface.len()];
+    let mut covered = vec![false; surface.len()];
+    for (i, d) in decisions.iter().enumerate() {
+        match d {
+            Some(Decision::Surface(Some(m), d)) => {
+                normals[i] = Some(*m);
+                points[i] = Some(nb.pos[i] + m * *d);
+            }
+            Some(Decision::Covered) => covered[i] = true,
+            _ => {}
+        }
+    }
+    (normals, points, covered)
+}
+
+/// What the first pass found, and the pressure at the start of the step.
+struct SurfaceLines<'a, const D: usize> {
+    normals: &'a [Option<Vector<D>>],
+    points: &'a [Option<Vector<D>>],
+    covered: &'a [bool],
+    previous: &'a [f64],
+}
+
+/// The second pass: each surface particle's Dirichlet pressure from its
+/// distance to the surface averaged over its surface neighbours' points
+/// (`free_surface::averaged_depth`), or for a covered one
+/// (`free_surface::covered_pressure`) from its neighbours' pressures; 0
+/// elsewhere and without a normal.
+fn surface_pressures<const D: usize>(
+    sp: &SurfacePressure,
+    nb: &Neighborhood<D>,
+    params: &MpsParams<D>,
+    lines: &SurfaceLines<D>,
+    surface: &[bool],
+) -> Vec<f64> {
+    let rho_g = params.gravity * params.density;
+    let re = params.kn.re;
+    (0..surface.len())
+        .into_par_iter()
+        .map(|i| {
+            if !surface[i] {
+                return 0.0;
+            }
+            if lines.covered[i] {
+                return free_surface::covered_pressure(nb, i, re, lines.previous, surface, &rho_g);
+            }
+            match (lines.normals[i], lines.points[i]) {
+                (Some(normal), Some(s)) => {
+                    let d = if sp.average {
+                        free_surface::averaged_depth(nb, i, re, &normal, lines.points)
+                    } else {
+                        (s - nb.pos[i]).dot(&normal)
+                    };
+                    sp.pressure(&normal, d, &rho_g)
+                }
+                _ => 0.0,
+            }
+        })
+        .collect()
 }
 
 /// Puts back particles found behind one of their mirror planes (at the
