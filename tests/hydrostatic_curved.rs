@@ -309,9 +309,9 @@ fn hydrostatic_circle_2d_velocities_stay_small() {
 /// mirrors are exact, and the water still churns (0.24 sqrt(gH), time mean
 /// 0.09; 0.43 in this test at the commit that added the surface pressure):
 /// a flat-walled reproducer of the circle's failure. With the surface
-/// pressure at the estimated surface (run here): 0.32.
+/// pressure at the estimated surface (run here): 0.33.
 #[test]
-#[ignore = "known failure: still water churns at ≈ 0.3 sqrt(gH) away from the aligned lattice (0.32 with mps.surface_pressure)"]
+#[ignore = "known failure: still water churns at ≈ 0.3 sqrt(gH) away from the aligned lattice (0.33 with mps.surface_pressure)"]
 fn hydrostatic_turned_box_2d_velocities_stay_small() {
     let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
     sets.push(SURFACE_PRESSURE);

@@ -496,12 +496,15 @@ pub struct MpsSpec {
     pub surface_count: Option<f64>,
     /// Free-surface pressure at the estimated surface instead of `P = 0` at
     /// the flagged particles' centres (`mps::free_surface`): each flagged
-    /// particle's distance to the surface from its density deficit, its
-    /// Dirichlet pressure extrapolated over that distance with ρ g along
-    /// the outward normal, and a scan test that unflags particles with
-    /// water (or a wall's mirrors) beyond them, e.g. the fill's gaps along
-    /// a curved wall. Enable with e.g. `surface_pressure: Some((max_depth:
-    /// 2.0))`. Default none (`P = 0` at the centres).
+    /// particle's distance to the surface from its density deficit
+    /// (averaged over its surface neighbours) and its Dirichlet pressure
+    /// extrapolated over that distance with ρ g along the outward normal;
+    /// optionally a scan test for particles with water or a wall beyond
+    /// them (off: it made the still tanks blow up). Enable with
+    /// `surface_pressure: Some((max_depth: 2.0))`. Default none (`P = 0` at
+    /// the centres): it fixes the pressure offset of the corrected
+    /// gradient's still tanks, not their spurious flow
+    /// (`papers/near_wall_flow/`).
     pub surface_pressure: Option<SurfacePressureSpec>,
     /// Collision model; `None` to switch off. Default distance 0.85
     /// spacings, restitution 0.2: mirrors take part, so a particle closer
@@ -589,8 +592,9 @@ pub struct SurfacePressureSpec {
     /// to ≈ 1.9 l0 below a flat surface (2D and 3D half-space profiles),
     /// so the cap only bounds what a poor estimate can impose.
     pub max_depth: f64,
-    /// Scan test; `None` to keep every particle the density test flags.
-    /// Default radius 3.1 spacings, half-angle 45°.
+    /// Scan test (`mps::free_surface`, step 5), e.g. `Some((radius: 3.1,
+    /// reach: 1.0, half_angle: 45.0))`. Default none: every particle the
+    /// density test flags is surface.
     pub scan: Option<ScanSpec>,
     /// Average each particle's distance to the surface over the surface
     /// points of its surface neighbours (`mps::free_surface::averaged_depth`).

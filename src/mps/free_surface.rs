@@ -32,18 +32,30 @@
 //!    a depth errs by at most `ρ g d ≤ ρ g max_depth`, the same order as the
 //!    plain condition's error everywhere. A downward normal (the underside
 //!    of an overhang) gives 0. `d_i` is capped at `max_depth`.
-//! 4. **Scan test** (in the spirit of Marrone et al. 2010, "Fast free-surface
-//!    detection and level-set function definition in SPH solvers", J.
-//!    Comput. Phys. 229): a flagged particle with a neighbour (real or
-//!    mirror) inside the cone of half-angle `half_angle` around `n̂_i` and
-//!    within `radius` is covered, so not free surface. That clears the
-//!    fill's gaps along a wall (their normal points at the wall, where the
-//!    mirrors are) and particles under an overhanging neighbour. A cleared
-//!    particle becomes an unknown of the PPE, and its density deficit is a
-//!    hole or a nearby surface, not an expansion to be corrected: its
-//!    density deviation in the source is cut at zero (compression is still
-//!    corrected). Without that cut, the deficit sucks (negative source)
-//!    and the cleared particles blow the water up.
+//! 4. **Distance averaged** over the surface points `x_j + d_j n̂_j` of
+//!    the surface neighbours ([`averaged_depth`]): one particle's density
+//!    places the surface only to within the gap between its neighbours'
+//!    heights, and the error depends on its offset against the lattice.
+//! 5. **Scan test**, optional and off by default (in the spirit of Marrone
+//!    et al. 2010, "Fast free-surface detection and level-set function
+//!    definition in SPH solvers", J. Comput. Phys. 229): a flagged particle
+//!    with a neighbour (real or mirror) inside the cone of half-angle
+//!    `half_angle` around `n̂_i`, within `radius` and at least `reach` out
+//!    along `n̂_i`, is covered: water or a wall lies beyond it, as for the
+//!    fill's gaps along a wall. A covered particle keeps a Dirichlet row,
+//!    with the hydrostatic continuation of its unflagged neighbours'
+//!    pressures at the start of the step ([`covered_pressure`]). Measured
+//!    in the still tanks of `tests/hydrostatic_curved.rs`, this blew up
+//!    (as did unflagging covered particles with their density deficit cut
+//!    from the source): where the surface crosses the lattice, most of the
+//!    top layer is covered by its own layer, and the surface condition
+//!    then lags the solution (`papers/near_wall_flow/`).
+//!
+//! Measured (`papers/near_wall_flow/`): the hydrostatic pressure of the
+//! circular tank with the still-water options goes from dP/dz = 1.053 ρg
+//! to 0.989 ρg; the spurious flow is not reduced much (the deep flagged
+//! particles in the fill's gaps get a normal pointing at the wall, so
+//! their `−ρ g·n̂ d` is near zero, as with `P = 0`).
 
 use super::neighborhood::Neighborhood;
 use crate::dim::Vector;

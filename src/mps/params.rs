@@ -74,8 +74,8 @@ pub struct MpsParams<const D: usize> {
     /// fraction of the lattice neighbour count is free surface too.
     pub surface_count: Option<f64>,
     /// Pressure of free-surface particles extrapolated to the estimated
-    /// surface, with the scan test (`mps::free_surface`); `None`: `P = 0`
-    /// at the particle centres.
+    /// surface, optionally with the scan test (`mps::free_surface`);
+    /// `None`: `P = 0` at the particle centres.
     pub surface_pressure: Option<super::free_surface::SurfacePressure>,
     pub collision: Option<Collision>,
     pub gradient: GradientModel,
