@@ -204,9 +204,10 @@ fn check_containment(label: &str, h: &Curved) {
     );
 }
 
-#[test]
-fn hydrostatic_circle_2d_pressure_matches_depth() {
-    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &[]);
+/// The circular tank with the given overrides, settled over 1 s and
+/// measured over the next: band means and the fit against depth.
+fn check_circle_2d(label: &str, sets: &[&str]) {
+    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", sets);
     let c = Vector::<2>::new(0.2, 0.2);
     let h = measure(
         &mut sim,
@@ -217,9 +218,14 @@ fn hydrostatic_circle_2d_pressure_matches_depth() {
     )
     .expect("run");
     let l0 = sim.params.spacing;
-    report("2D circle", &h, l0);
-    check_bands("2D circle", &h);
-    check_fit("2D circle", &h, l0);
+    report(label, &h, l0);
+    check_bands(label, &h);
+    check_fit(label, &h, l0);
+}
+
+#[test]
+fn hydrostatic_circle_2d_pressure_matches_depth() {
+    check_circle_2d("2D circle", &[]);
 }
 
 #[test]
@@ -252,20 +258,7 @@ fn hydrostatic_sphere_3d_pressure_matches_depth() {
 fn hydrostatic_circle_2d_surface_pressure_matches_depth() {
     let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
     sets.push(SURFACE_PRESSURE);
-    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &sets);
-    let c = Vector::<2>::new(0.2, 0.2);
-    let h = measure(
-        &mut sim,
-        1.0,
-        2.0,
-        |x| (x - c).norm() >= 0.2,
-        |x| (x[0] - c[0]).abs() < 0.1,
-    )
-    .expect("run");
-    let l0 = sim.params.spacing;
-    report("2D circle, surface pressure", &h, l0);
-    check_bands("2D circle, surface pressure", &h);
-    check_fit("2D circle, surface pressure", &h, l0);
+    check_circle_2d("2D circle, surface pressure", &sets);
 }
 
 /// The surface condition at the estimated surface, without the scan test
