@@ -18,6 +18,26 @@ pub fn weight(r: f64, re: f64) -> f64 {
     }
 }
 
+/// `1/r` from `r²` (0 at `r = 0`, where [`weight_of_inverse`] then gives 0
+/// like [`weight`]).
+#[inline(always)]
+pub fn inverse_distance(r2: f64) -> f64 {
+    if r2 > 0.0 {
+        1.0 / r2.sqrt()
+    } else {
+        0.0
+    }
+}
+
+/// [`weight`] from `1/r`: `re/r − 1` inside `re`, else 0. A neighbour sum
+/// that needs several weights or the `r/|r|²` factor takes one square root
+/// and one division per pair this way, instead of one division per weight
+/// (the walks at `x*` were bound by those divisions).
+#[inline(always)]
+pub fn weight_of_inverse(inv_r: f64, re: f64) -> f64 {
+    (re * inv_r - 1.0).max(0.0)
+}
+
 /// Reference constants for one influence radius.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KernelConstants {

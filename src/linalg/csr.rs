@@ -501,25 +501,29 @@ impl CsrMatrix {
     }
 
     /// Row `i` times `x`.
-    #[inline]
+    #[inline(always)]
     pub fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
         let (c, v) = self.row(i);
         // Four independent partial sums: one running sum makes every
         // multiply-add wait for the previous add (a 4-cycle latency chain),
         // which was the whole cost of the PPE mat-vec (rows of 10–30
         // entries). The summation order is fixed per row, so results stay
-        // identical across thread counts.
+        // identical across thread counts. Inlined into the row loops: rows
+        // are so short that a call per row and its set-up were a third of
+        // the mat-vec.
         let mut s = [0.0; 4];
-        let (c4, c_rest) = c.split_at(c.len() - c.len() % 4);
-        let (v4, v_rest) = v.split_at(c4.len());
-        for (cj, va) in c4.chunks_exact(4).zip(v4.chunks_exact(4)) {
+        let mut cs = c.chunks_exact(4);
+        let mut vs = v.chunks_exact(4);
+        for (cj, va) in (&mut cs).zip(&mut vs) {
             for k in 0..4 {
                 s[k] += f64::from(va[k]) * x[cj[k] as usize];
             }
         }
-        for (&j, &a) in c_rest.iter().zip(v_rest) {
+        for (&j, &a) in cs.remainder().iter().zip(vs.remainder()) {
             s[0] += f64::from(a) * x[j as usize];
         }
+        // The diagonal's remainder (0 in rectangular matrices, whose x may
+        // be shorter than the row count).
         let lo = self.diag_lo[i];
         if lo != 0.0 {
             s[1] += f64::from(lo) * x[i];

@@ -42,39 +42,49 @@ impl<'a, const D: usize> Neighborhood<'a, D> {
     pub fn visit(&self, i: usize, re: f64, mut f: impl FnMut(Neighbor<D>)) {
         let xi = self.pos[i];
         let frame = self.frame(i);
-        self.grid.for_each_within(&xi, re, |j, rel, r2| {
-            // Side test: a particle behind one of i's wall planes is on the
-            // other side of the wall (a thin plate, or a leak) and is not
-            // i's neighbour.
-            let behind = frame.is_some_and(|fr| fr.min_distance(&self.pos[j]) < 0.0);
-            if j != i && !behind {
-                f(Neighbor {
-                    j,
-                    rel,
-                    r2,
-                    image: 0,
-                });
-            }
-        });
+        self.grid.for_each_within(
+            &xi,
+            re,
+            #[inline(always)]
+            |j, rel, r2| {
+                // Side test: a particle behind one of i's wall planes is on the
+                // other side of the wall (a thin plate, or a leak) and is not
+                // i's neighbour.
+                let behind = frame.is_some_and(|fr| fr.min_distance(&self.pos[j]) < 0.0);
+                if j != i && !behind {
+                    f(Neighbor {
+                        j,
+                        rel,
+                        r2,
+                        image: 0,
+                    });
+                }
+            },
+        );
         if let Some(frame) = frame {
             for mask in 1..=frame.image_count() {
                 // |T(x_j) − x_i| = |x_j − T⁻¹(x_i)|: query around the preimage.
                 let y = frame.preimage_point(mask, &xi);
-                self.grid.for_each_within(&y, re, |j, _, _| {
-                    let xj = self.pos[j];
-                    if frame.on_fluid_side(mask, &xj) {
-                        let rel = frame.image_point(mask, &xj) - xi;
-                        let r2 = rel.norm_squared();
-                        if r2 < re * re && r2 > 0.0 {
-                            f(Neighbor {
-                                j,
-                                rel,
-                                r2,
-                                image: mask as u8,
-                            });
+                self.grid.for_each_within(
+                    &y,
+                    re,
+                    #[inline(always)]
+                    |j, _, _| {
+                        let xj = self.pos[j];
+                        if frame.on_fluid_side(mask, &xj) {
+                            let rel = frame.image_point(mask, &xj) - xi;
+                            let r2 = rel.norm_squared();
+                            if r2 < re * re && r2 > 0.0 {
+                                f(Neighbor {
+                                    j,
+                                    rel,
+                                    r2,
+                                    image: mask as u8,
+                                });
+                            }
                         }
-                    }
-                });
+                    },
+                );
             }
         }
     }

@@ -5,7 +5,7 @@
 
 use super::neighborhood::Neighborhood;
 use crate::dim::Vector;
-use crate::kernel::weight;
+use crate::kernel::{inverse_distance, weight, weight_of_inverse};
 
 /// Gradient model for the pressure gradient.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
@@ -35,10 +35,15 @@ pub enum GradientModel {
 pub fn number_density<const D: usize>(nb: &Neighborhood<D>, i: usize, re: f64) -> (f64, usize) {
     let mut n = 0.0;
     let mut count = 0;
-    nb.visit(i, re, |q| {
-        n += weight(q.r2.sqrt(), re);
-        count += 1;
-    });
+    nb.visit(
+        i,
+        re,
+        #[inline(always)]
+        |q| {
+            n += weight(q.r2.sqrt(), re);
+            count += 1;
+        },
+    );
     (n, count)
 }
 
@@ -87,25 +92,31 @@ pub fn gradient<const D: usize>(
     let mut directions = Vector::<D>::zeros(); // Σ e, e = r w/|r|²
     let mut min = vi;
     let mut moment = nalgebra::SMatrix::<f64, D, D>::zeros(); // Σ e⊗r
-    nb.visit(i, re, |q| {
-        let mut vj = values[q.j];
-        if q.image == 0 {
-            min = min.min(vj);
-        } else if let (Some(f), Some((rg, rho))) = (frame, mirror_rho_g) {
-            vj += f.pressure_offset(q.image as usize, &nb.pos[q.j], rg, rho);
-        }
-        let e = q.rel * (weight(q.r2.sqrt(), re) / q.r2);
-        let c = match model {
-            GradientModel::Difference | GradientModel::Corrected => vj - vi,
-            GradientModel::MinPressure => vj,
-            GradientModel::Symmetric => (vi + vj) - (minima[i] + minima[q.j]),
-        };
-        weighted += e * c;
-        directions += e;
-        if model == GradientModel::Corrected {
-            moment += e * q.rel.transpose();
-        }
-    });
+    nb.visit(
+        i,
+        re,
+        #[inline(always)]
+        |q| {
+            let mut vj = values[q.j];
+            if q.image == 0 {
+                min = min.min(vj);
+            } else if let (Some(f), Some((rg, rho))) = (frame, mirror_rho_g) {
+                vj += f.pressure_offset(q.image as usize, &nb.pos[q.j], rg, rho);
+            }
+            let inv_r = inverse_distance(q.r2);
+            let e = q.rel * (weight_of_inverse(inv_r, re) * (inv_r * inv_r));
+            let c = match model {
+                GradientModel::Difference | GradientModel::Corrected => vj - vi,
+                GradientModel::MinPressure => vj,
+                GradientModel::Symmetric => (vi + vj) - (minima[i] + minima[q.j]),
+            };
+            weighted += e * c;
+            directions += e;
+            if model == GradientModel::Corrected {
+                moment += e * q.rel.transpose();
+            }
+        },
+    );
     let g = match model {
         GradientModel::MinPressure => weighted - directions * min,
         GradientModel::Corrected => {
@@ -135,9 +146,14 @@ pub fn laplacian_sum<const D: usize>(
     values: &[f64],
 ) -> f64 {
     let mut s = 0.0;
-    nb.visit(i, re, |q| {
-        s += (values[q.j] - values[i]) * weight(q.r2.sqrt(), re);
-    });
+    nb.visit(
+        i,
+        re,
+        #[inline(always)]
+        |q| {
+            s += (values[q.j] - values[i]) * weight(q.r2.sqrt(), re);
+        },
+    );
     s
 }
 
@@ -153,12 +169,17 @@ pub fn velocity_laplacian_sum<const D: usize>(
     let ui = velocity[i];
     let frame = nb.frame(i);
     let mut s = Vector::<D>::zeros();
-    nb.visit(i, re, |q| {
-        let uj = match (q.image, frame) {
-            (0, _) | (_, None) => velocity[q.j],
-            (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
-        };
-        s += (uj - ui) * weight(q.r2.sqrt(), re);
-    });
+    nb.visit(
+        i,
+        re,
+        #[inline(always)]
+        |q| {
+            let uj = match (q.image, frame) {
+                (0, _) | (_, None) => velocity[q.j],
+                (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
+            };
+            s += (uj - ui) * weight(q.r2.sqrt(), re);
+        },
+    );
     s
 }

@@ -27,7 +27,7 @@ use super::neighborhood::Neighborhood;
 use super::params::{MpsParams, SourceTerm};
 use super::sources;
 use crate::dim::Vector;
-use crate::kernel::weight;
+use crate::kernel::{inverse_distance, weight_of_inverse};
 use crate::linalg::{CsrMatrix, LinalgError, RowForm};
 use rayon::prelude::*;
 
@@ -101,38 +101,45 @@ pub fn density_and_rows<const D: usize>(
             let frame = nb.frame(i);
             let mut sample = DensitySample::default();
             let mut row_sum = 0.0;
-            nb.visit(i, reach, |q| {
-                let r = q.r2.sqrt();
-                if q.r2 < re_n2 {
-                    let w = weight(r, re_n);
-                    sample.n += w;
-                    sample.count += 1;
-                    if term != VelocityTerm::None {
-                        let uj = match (q.image, frame) {
-                            (0, _) | (_, None) => velocity[q.j],
-                            (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
-                        };
-                        let du = uj - velocity[i];
-                        sample.velocity_term += match term {
-                            VelocityTerm::Divergence => du.dot(&q.rel) * w / q.r2 * div_scale,
-                            _ => sources::rate_term(re_n, &q.rel, &du, q.r2, r),
-                        };
-                    }
-                }
-                if q.r2 < re_l2 {
-                    let w = weight(r, re_l);
-                    if q.j == i {
-                        // The mirror of i carries P_i: its term is zero
-                        // unless the printed diagonal is asked for.
-                        if self_mirror {
-                            row_sum += scale * w;
+            nb.visit(
+                i,
+                reach,
+                #[inline(always)]
+                |q| {
+                    let inv_r = inverse_distance(q.r2);
+                    if q.r2 < re_n2 {
+                        let w = weight_of_inverse(inv_r, re_n);
+                        sample.n += w;
+                        sample.count += 1;
+                        if term != VelocityTerm::None {
+                            let uj = match (q.image, frame) {
+                                (0, _) | (_, None) => velocity[q.j],
+                                (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
+                            };
+                            let du = uj - velocity[i];
+                            sample.velocity_term += match term {
+                                VelocityTerm::Divergence => {
+                                    du.dot(&q.rel) * w * (inv_r * inv_r) * div_scale
+                                }
+                                _ => sources::rate_term(re_n, &q.rel, &du, q.r2, q.r2 * inv_r),
+                            };
                         }
-                        return;
                     }
-                    cols.push(q.j as u32);
-                    vals.push(-scale * w);
-                }
-            });
+                    if q.r2 < re_l2 {
+                        let w = weight_of_inverse(inv_r, re_l);
+                        if q.j == i {
+                            // The mirror of i carries P_i: its term is zero
+                            // unless the printed diagonal is asked for.
+                            if self_mirror {
+                                row_sum += scale * w;
+                            }
+                            return;
+                        }
+                        cols.push(q.j as u32);
+                        vals.push(-scale * w);
+                    }
+                },
+            );
             cols.push(i as u32);
             vals.push(row_sum + compress);
             sample

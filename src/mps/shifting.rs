@@ -98,18 +98,23 @@ impl Shifting {
         let mut c = 0.0;
         let mut g = Vector::<D>::zeros();
         let mut mean_u = Vector::<D>::zeros();
-        nb.visit(i, self.support, |q| {
-            let r = q.r2.sqrt();
-            let w = wendland(r, self.support);
-            c += w;
-            // ∂W(|x_i − x_j|)/∂x_i = W'(r) (x_i − x_j)/r = −W'(r) rel/r.
-            g -= q.rel * (wendland_slope(r, self.support) / r);
-            let uj = match (q.image, frame) {
-                (0, _) | (_, None) => velocity[q.j],
-                (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
-            };
-            mean_u += uj * w;
-        });
+        nb.visit(
+            i,
+            self.support,
+            #[inline(always)]
+            |q| {
+                let r = q.r2.sqrt();
+                let w = wendland(r, self.support);
+                c += w;
+                // ∂W(|x_i − x_j|)/∂x_i = W'(r) (x_i − x_j)/r = −W'(r) rel/r.
+                g -= q.rel * (wendland_slope(r, self.support) / r);
+                let uj = match (q.image, frame) {
+                    (0, _) | (_, None) => velocity[q.j],
+                    (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
+                };
+                mean_u += uj * w;
+            },
+        );
         let relative = if c > 0.0 {
             (velocity[i] - mean_u / c).norm()
         } else {

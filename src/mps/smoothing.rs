@@ -76,17 +76,22 @@ pub fn neighbour_average<const D: usize>(
 ) -> Option<f64> {
     let frame = nb.frame(i);
     let (mut sw, mut swp) = (0.0, 0.0);
-    nb.visit(i, re, |q| {
-        let mut v = values[q.j];
-        if q.image != 0 {
-            if let (Some(f), Some((rg, rho))) = (frame, mirror_rho_g) {
-                v += f.pressure_offset(q.image as usize, &nb.pos[q.j], rg, rho);
+    nb.visit(
+        i,
+        re,
+        #[inline(always)]
+        |q| {
+            let mut v = values[q.j];
+            if q.image != 0 {
+                if let (Some(f), Some((rg, rho))) = (frame, mirror_rho_g) {
+                    v += f.pressure_offset(q.image as usize, &nb.pos[q.j], rg, rho);
+                }
             }
-        }
-        let w = weight(q.r2.sqrt(), re);
-        sw += w;
-        swp += w * v;
-    });
+            let w = weight(q.r2.sqrt(), re);
+            sw += w;
+            swp += w * v;
+        },
+    );
     (sw > 0.0).then(|| swp / sw)
 }
 

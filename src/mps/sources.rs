@@ -42,16 +42,21 @@ pub fn density_and_rate<const D: usize>(
     let ui = velocity[i];
     let frame = nb.frame(i);
     let (mut n, mut count, mut rate) = (0.0, 0, 0.0);
-    nb.visit(i, re, |q| {
-        let uj = match (q.image, frame) {
-            (0, _) | (_, None) => velocity[q.j],
-            (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
-        };
-        let r = q.r2.sqrt();
-        n += weight(r, re);
-        count += 1;
-        rate += rate_term(re, &q.rel, &(uj - ui), q.r2, r);
-    });
+    nb.visit(
+        i,
+        re,
+        #[inline(always)]
+        |q| {
+            let uj = match (q.image, frame) {
+                (0, _) | (_, None) => velocity[q.j],
+                (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
+            };
+            let r = q.r2.sqrt();
+            n += weight(r, re);
+            count += 1;
+            rate += rate_term(re, &q.rel, &(uj - ui), q.r2, r);
+        },
+    );
     (n, count, rate)
 }
 

@@ -501,17 +501,22 @@ fn collide<const D: usize>(state: &mut State<D>, distance: f64, restitution: f64
         .map(|i| {
             let frame = nb.frame(i);
             let mut d = Vector::<D>::zeros();
-            nb.visit(i, distance, |q| {
-                let uj = match (q.image, frame) {
-                    (0, _) | (_, None) => vel[q.j],
-                    (mask, Some(f)) => f.image_velocity(mask as usize, &vel[q.j]),
-                };
-                let n = q.rel / q.r2.sqrt();
-                let approach = (uj - vel[i]).dot(&n);
-                if approach < 0.0 {
-                    d += n * (0.5 * (1.0 + restitution) * approach);
-                }
-            });
+            nb.visit(
+                i,
+                distance,
+                #[inline(always)]
+                |q| {
+                    let uj = match (q.image, frame) {
+                        (0, _) | (_, None) => vel[q.j],
+                        (mask, Some(f)) => f.image_velocity(mask as usize, &vel[q.j]),
+                    };
+                    let n = q.rel / q.r2.sqrt();
+                    let approach = (uj - vel[i]).dot(&n);
+                    if approach < 0.0 {
+                        d += n * (0.5 * (1.0 + restitution) * approach);
+                    }
+                },
+            );
             d
         })
         .collect();
