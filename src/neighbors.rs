@@ -204,4 +204,38 @@ mod tests {
             }
         }
     }
+    /// The solver's case: a lattice (many points at exactly the radius and
+    /// on cell faces) with cells of half the largest radius, queried at
+    /// lattice points and at points up to a radius outside the box (the
+    /// preimages of mirror queries).
+    #[test]
+    fn finds_exactly_the_brute_force_neighbours_on_a_lattice_2d() {
+        let l0 = 0.01;
+        let pts: Vec<Vector<2>> = (0..40)
+            .flat_map(|a| (0..30).map(move |b| Vector::<2>::new(a as f64 * l0, b as f64 * l0)))
+            .collect();
+        let mut grid = CellGrid::new(
+            Vector::<2>::zeros(),
+            Vector::<2>::new(0.39, 0.29),
+            1.55 * l0,
+        );
+        grid.rebuild(&pts);
+        let mut queries: Vec<Vector<2>> = pts.iter().step_by(7).copied().collect();
+        for t in 0..40 {
+            let u = t as f64 / 40.0;
+            queries.push(Vector::<2>::new(-0.025 * u, 0.29 * u));
+            queries.push(Vector::<2>::new(0.39 * u, 0.29 + 0.03 * u));
+        }
+        for radius in [0.85 * l0, 2.0 * l0, 2.1 * l0, 3.0 * l0, 3.1 * l0] {
+            for q in &queries {
+                let mut got = Vec::new();
+                grid.for_each_within(q, radius, |j, _, _| got.push(j));
+                got.sort();
+                let want: Vec<usize> = (0..pts.len())
+                    .filter(|&j| (pts[j] - q).norm_squared() < radius * radius)
+                    .collect();
+                assert_eq!(got, want, "radius {radius} at {q:?}");
+            }
+        }
+    }
 }
