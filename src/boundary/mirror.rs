@@ -96,18 +96,18 @@ impl<const D: usize> Plane<D> {
     }
 }
 
-/// The mirror planes of one near-wall particle (1 to D planes).
+/// The mirror planes of one near-wall particle (1 to D planes), as stored
+/// in [`Frames`].
 #[derive(Debug, Clone, Copy)]
-pub struct Frame<const D: usize> {
-    pub planes: [Plane<D>; D],
-    pub count: u8,
+pub struct Frame<'a, const D: usize> {
+    pub planes: &'a [Plane<D>],
 }
 
-impl<const D: usize> Frame<D> {
+impl<const D: usize> Frame<'_, D> {
     /// Number of mirror images: every non-empty subset of the planes.
     #[inline]
     pub fn image_count(&self) -> usize {
-        (1usize << self.count) - 1
+        (1usize << self.planes.len()) - 1
     }
 
     /// Image of a point under subset `mask` (bit k = plane k), applied in
@@ -115,9 +115,9 @@ impl<const D: usize> Frame<D> {
     #[inline]
     pub fn image_point(&self, mask: usize, x: &Vector<D>) -> Vector<D> {
         let mut y = *x;
-        for k in 0..self.count as usize {
+        for (k, plane) in self.planes.iter().enumerate() {
             if mask & (1 << k) != 0 {
-                y = self.planes[k].reflect_point(&y);
+                y = plane.reflect_point(&y);
             }
         }
         y
@@ -128,9 +128,9 @@ impl<const D: usize> Frame<D> {
     #[inline]
     pub fn preimage_point(&self, mask: usize, x: &Vector<D>) -> Vector<D> {
         let mut y = *x;
-        for k in (0..self.count as usize).rev() {
+        for (k, plane) in self.planes.iter().enumerate().rev() {
             if mask & (1 << k) != 0 {
-                y = self.planes[k].reflect_point(&y);
+                y = plane.reflect_point(&y);
             }
         }
         y
@@ -140,9 +140,9 @@ impl<const D: usize> Frame<D> {
     #[inline]
     pub fn image_velocity(&self, mask: usize, u: &Vector<D>) -> Vector<D> {
         let mut v = *u;
-        for k in 0..self.count as usize {
+        for (k, plane) in self.planes.iter().enumerate() {
             if mask & (1 << k) != 0 {
-                v = self.planes[k].reflect_velocity(&v);
+                v = plane.reflect_velocity(&v);
             }
         }
         v
@@ -152,7 +152,10 @@ impl<const D: usize> Frame<D> {
     /// such particles have images under `mask`.
     #[inline]
     pub fn on_fluid_side(&self, mask: usize, x: &Vector<D>) -> bool {
-        (0..self.count as usize).all(|k| mask & (1 << k) == 0 || self.planes[k].distance(x) > 0.0)
+        self.planes
+            .iter()
+            .enumerate()
+            .all(|(k, p)| mask & (1 << k) == 0 || p.distance(x) > 0.0)
     }
 
     /// Pressure of the image under `mask` minus the pressure of the real
@@ -164,9 +167,8 @@ impl<const D: usize> Frame<D> {
     #[inline]
     pub fn pressure_offset(&self, mask: usize, x: &Vector<D>, rho_g: &Vector<D>, rho: f64) -> f64 {
         let mut c = 0.0;
-        for k in 0..self.count as usize {
+        for (k, p) in self.planes.iter().enumerate() {
             if mask & (1 << k) != 0 {
-                let p = &self.planes[k];
                 c -= 2.0 * p.distance(x) * (rho_g - p.acceleration * rho).dot(&p.normal);
             }
         }
@@ -175,34 +177,117 @@ impl<const D: usize> Frame<D> {
 
     /// Smallest signed distance of `x` to the planes (negative: behind a wall).
     pub fn min_distance(&self, x: &Vector<D>) -> f64 {
-        (0..self.count as usize)
-            .map(|k| self.planes[k].distance(x))
+        self.planes
+            .iter()
+            .map(|p| p.distance(x))
             .fold(f64::INFINITY, f64::min)
     }
 }
 
+/// The planes [`frame_at`] found for one particle, before they are stored.
+#[derive(Debug, Clone, Copy)]
+pub struct FoundFrame<const D: usize> {
+    pub planes: [Plane<D>; D],
+    pub count: u8,
+}
+
+impl<const D: usize> FoundFrame<D> {
+    pub fn frame(&self) -> Frame<'_, D> {
+        Frame {
+            planes: &self.planes[..self.count as usize],
+        }
+    }
+
+    /// See [`Frame::min_distance`].
+    pub fn min_distance(&self, x: &Vector<D>) -> f64 {
+        self.frame().min_distance(x)
+    }
+}
+
 /// Mirror frames of all fluid particles, stored sparsely: only particles
-/// within reach of a wall have one.
+/// within reach of a wall have planes, and each has only as many as it
+/// found (one away from corners). A fixed `[Plane; D]` per near-wall
+/// particle was 320 B in 3D, where a quarter to a half of the particles of
+/// the benchmark tanks are near a wall and almost all have one plane.
 #[derive(Debug, Clone, Default)]
 pub struct Frames<const D: usize> {
-    /// Index into `frames`, or `NONE`.
-    pub of_particle: Vec<u32>,
-    pub frames: Vec<Frame<D>>,
+    /// Per particle: [`Frames::NONE`], or the index of its first plane in
+    /// `planes` with its plane count minus one in the top two bits (D ≤ 3
+    /// planes).
+    of_particle: Vec<u32>,
+    planes: Vec<Plane<D>>,
+    near: usize,
 }
 
 impl<const D: usize> Frames<D> {
     pub const NONE: u32 = u32::MAX;
+    const INDEX_BITS: u32 = 30;
+    const INDEX_MASK: u32 = (1 << Self::INDEX_BITS) - 1;
+
+    /// No particle near a wall.
+    pub fn none(particles: usize) -> Self {
+        Frames {
+            of_particle: vec![Self::NONE; particles],
+            planes: Vec::new(),
+            near: 0,
+        }
+    }
 
     #[inline]
-    pub fn get(&self, i: usize) -> Option<&Frame<D>> {
+    pub fn get(&self, i: usize) -> Option<Frame<'_, D>> {
         match self.of_particle[i] {
             Self::NONE => None,
-            k => Some(&self.frames[k as usize]),
+            k => {
+                let start = (k & Self::INDEX_MASK) as usize;
+                let count = (k >> Self::INDEX_BITS) as usize + 1;
+                Some(Frame {
+                    planes: &self.planes[start..start + count],
+                })
+            }
         }
     }
 
     pub fn near_wall_count(&self) -> usize {
-        self.frames.len()
+        self.near
+    }
+
+    /// Replaces every frame: `near` lists the particles that may have one
+    /// (ascending), and `found` gives, in the same order and in chunks, the
+    /// planes found (concatenated) and each particle's plane count (0: no
+    /// frame).
+    pub fn rebuild(
+        &mut self,
+        particles: usize,
+        near: &[u32],
+        found: Vec<(Vec<Plane<D>>, Vec<u8>)>,
+    ) {
+        assert!(D <= 3, "frames store at most 3 planes per particle");
+        self.of_particle.clear();
+        self.of_particle.resize(particles, Self::NONE);
+        self.planes.clear();
+        // Exactly what is needed (the count barely changes step to step);
+        // no doubling slack at the step's later memory peak.
+        let total: usize = found.iter().map(|(p, _)| p.len()).sum();
+        self.planes.reserve_exact(total);
+        self.near = 0;
+        let mut who = near.iter();
+        for (planes, counts) in found {
+            let mut at = self.planes.len();
+            for c in counts {
+                let i = *who.next().expect("one plane count per near particle") as usize;
+                if c > 0 {
+                    assert!(
+                        at <= Self::INDEX_MASK as usize,
+                        "more than 2^30 mirror planes"
+                    );
+                    self.of_particle[i] = at as u32 | (u32::from(c) - 1) << Self::INDEX_BITS;
+                    at += c as usize;
+                    self.near += 1;
+                }
+            }
+            self.planes.extend_from_slice(&planes);
+        }
+        self.planes.shrink_to(total + total / 8);
     }
 }
 
@@ -257,7 +342,7 @@ pub fn frame_at<const D: usize>(
     grid: &CellGrid<D>,
     reach: f64,
     corner_reach: f64,
-) -> Option<Frame<D>> {
+) -> Option<FoundFrame<D>> {
     // Nearest marker first; ties broken by marker index for determinism.
     let mut best: Option<(f64, usize)> = None;
     grid.for_each_within(x, reach, |m, _, d2| {
@@ -299,7 +384,7 @@ pub fn frame_at<const D: usize>(
             None => break,
         }
     }
-    Some(Frame {
+    Some(FoundFrame {
         planes,
         count: count as u8,
     })

@@ -5,4 +5,4 @@ pub mod motion;
 
 pub use markers::Sides;
 pub use markers::{Slip, WallMarkers};
-pub use mirror::{frame_at, marker_plane, Frame, Frames, Plane};
+pub use mirror::{frame_at, marker_plane, FoundFrame, Frame, Frames, Plane};

@@ -218,24 +218,49 @@ impl<const D: usize> RigidMotion<D> {
     }
 }
 
-/// Every moving body of a case, with the reference state of all markers.
+/// Every moving body of a case, with the reference state of its markers.
 #[derive(Debug, Clone, Default)]
 pub struct WallMotion<const D: usize> {
     pub bodies: Vec<RigidMotion<D>>,
-    reference_position: Vec<Vector<D>>,
-    reference_normal: Vec<Vector<D>>,
-    reference_sides: Vec<Sides<D>>,
+    /// Per body, the reference state of its markers in the order of
+    /// `RigidMotion::markers`. Only moving markers are kept: a copy of
+    /// every marker was 48 B per marker in 3D (1.5–2.5 markers per fluid
+    /// particle in the benchmark tanks) for walls that never move.
+    reference: Vec<Vec<MarkerReference<D>>>,
+}
+
+/// A moving marker at zero motion.
+#[derive(Debug, Clone, Copy)]
+struct MarkerReference<const D: usize> {
+    position: Vector<D>,
+    normal: Vector<D>,
+    /// The edge tangent of a plate-edge marker.
+    edge: Option<Vector<D>>,
 }
 
 impl<const D: usize> WallMotion<D> {
     /// Takes the markers' current state as the reference (zero motion).
     pub fn new(bodies: Vec<RigidMotion<D>>, markers: &WallMarkers<D>) -> Self {
-        WallMotion {
-            bodies,
-            reference_position: markers.position.clone(),
-            reference_normal: markers.normal.clone(),
-            reference_sides: markers.sides.clone(),
-        }
+        let reference = bodies
+            .iter()
+            .map(|body| {
+                body.markers
+                    .iter()
+                    .map(|&m| {
+                        let m = m as usize;
+                        MarkerReference {
+                            position: markers.position[m],
+                            normal: markers.normal[m],
+                            edge: match markers.sides.get(m) {
+                                Some(&Sides::Edge(t0)) => Some(t0),
+                                _ => None,
+                            },
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        WallMotion { bodies, reference }
     }
 
     pub fn is_empty(&self) -> bool {
@@ -248,16 +273,16 @@ impl<const D: usize> WallMotion<D> {
         if !self.bodies.is_empty() && markers.velocity.len() != markers.len() {
             markers.enable_motion();
         }
-        for body in &self.bodies {
+        for (body, reference) in self.bodies.iter().zip(&self.reference) {
             let kin = body.at(t);
-            for &m in &body.markers {
+            for (&m, r) in body.markers.iter().zip(reference) {
                 let m = m as usize;
-                let [x, u, a] = kin.point(&self.reference_position[m]);
+                let [x, u, a] = kin.point(&r.position);
                 markers.position[m] = x;
                 markers.velocity[m] = u;
                 markers.acceleration[m] = a;
-                markers.normal[m] = kin.direction(&self.reference_normal[m]);
-                if let Some(&Sides::Edge(t0)) = self.reference_sides.get(m) {
+                markers.normal[m] = kin.direction(&r.normal);
+                if let Some(t0) = r.edge {
                     markers.sides[m] = Sides::Edge(kin.direction(&t0));
                 }
             }

@@ -469,10 +469,7 @@ mod tests {
             1.6,
         );
         grid.rebuild(&pos);
-        let frames = Frames {
-            of_particle: vec![Frames::<2>::NONE; pos.len()],
-            frames: Vec::new(),
-        };
+        let frames = Frames::<2>::none(pos.len());
         (pos, grid, frames)
     }
 
@@ -583,10 +580,7 @@ mod tests {
             1.6,
         );
         grid.rebuild(&pos);
-        let frames = Frames {
-            of_particle: vec![Frames::<2>::NONE; pos.len()],
-            frames: Vec::new(),
-        };
+        let frames = Frames::<2>::none(pos.len());
         let nb = Neighborhood {
             grid: &grid,
             pos: &pos,

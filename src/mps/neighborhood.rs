@@ -31,7 +31,7 @@ pub struct Neighborhood<'a, const D: usize> {
 impl<'a, const D: usize> Neighborhood<'a, D> {
     /// The mirror frame of particle `i`, if it is near a wall.
     #[inline]
-    pub fn frame(&self, i: usize) -> Option<&'a Frame<D>> {
+    pub fn frame(&self, i: usize) -> Option<Frame<'a, D>> {
         self.frames.get(i)
     }
 

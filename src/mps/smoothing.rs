@@ -126,10 +126,7 @@ mod tests {
         let surface: Vec<bool> = pos.iter().map(|x| x[1] > h - 2.0 * l0).collect();
         let mut grid = CellGrid::new(Vector::<2>::zeros(), Vector::<2>::new(0.3, 0.3), re / 2.0);
         grid.rebuild(&pos);
-        let frames = Frames {
-            of_particle: vec![Frames::<2>::NONE; pos.len()],
-            frames: Vec::new(),
-        };
+        let frames = Frames::<2>::none(pos.len());
         let nb = Neighborhood {
             grid: &grid,
             pos: &pos,

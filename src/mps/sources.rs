@@ -147,10 +147,7 @@ mod tests {
             let reach = Vector::<D>::repeat((m as f64 + 1.0) * scale);
             let mut grid = CellGrid::new(-reach, reach, 1.6 * scale);
             grid.rebuild(&pos);
-            let frames = Frames {
-                of_particle: vec![Frames::<D>::NONE; pos.len()],
-                frames: Vec::new(),
-            };
+            let frames = Frames::<D>::none(pos.len());
             Lattice { pos, grid, frames }
         }
         fn nb(&self) -> Neighborhood<'_, D> {

@@ -7,6 +7,10 @@ use crate::neighbors::CellGrid;
 use crate::particles::Particles;
 use rayon::prelude::*;
 
+/// Near-wall particles per task when finding frames (fixed, so the
+/// frames' order never depends on the thread count).
+const FRAME_CHUNK: usize = 1024;
+
 /// Fluid particles, wall markers, and the cell grids and mirror frames at
 /// the current positions.
 pub struct State<const D: usize> {
@@ -73,10 +77,7 @@ impl<const D: usize> State<D> {
             markers,
             grid,
             marker_grid,
-            frames: Frames {
-                of_particle: vec![Frames::<D>::NONE; n],
-                frames: Vec::new(),
-            },
+            frames: Frames::none(n),
             domain,
             wall_reach,
             corner_reach,
@@ -116,29 +117,29 @@ impl<const D: usize> State<D> {
         } else {
             pos
         };
-        let found: Vec<_> = near
-            .par_iter()
-            .map(|&i| {
-                frame_at(
-                    &pos[i as usize],
-                    &side_ref[i as usize],
-                    markers,
-                    mg,
-                    reach,
-                    corner_reach,
-                )
+        // In chunks, each keeping only the planes it found: a whole
+        // `FoundFrame` per near particle would be the step's peak here.
+        let found: Vec<(Vec<_>, Vec<u8>)> = near
+            .par_chunks(FRAME_CHUNK)
+            .map(|chunk| {
+                let mut planes = Vec::new();
+                let counts = chunk
+                    .iter()
+                    .map(|&i| {
+                        let i = i as usize;
+                        match frame_at(&pos[i], &side_ref[i], markers, mg, reach, corner_reach) {
+                            Some(f) => {
+                                planes.extend_from_slice(&f.planes[..f.count as usize]);
+                                f.count
+                            }
+                            None => 0,
+                        }
+                    })
+                    .collect();
+                (planes, counts)
             })
             .collect();
-        let frames = &mut self.frames;
-        frames.of_particle.clear();
-        frames.of_particle.resize(pos.len(), Frames::<D>::NONE);
-        frames.frames.clear();
-        for (&i, f) in near.iter().zip(found) {
-            if let Some(f) = f {
-                frames.of_particle[i as usize] = frames.frames.len() as u32;
-                frames.frames.push(f);
-            }
-        }
+        self.frames.rebuild(pos.len(), &near, found);
     }
 
     /// Reorders particles by cell so that neighbours are close in memory.

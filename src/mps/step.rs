@@ -445,15 +445,13 @@ fn keep_inside_walls<const D: usize>(
         .position
         .par_iter_mut()
         .zip(parts.velocity.par_iter_mut())
-        .zip(frames.of_particle.par_iter())
         .enumerate()
-        .map(|(i, ((x, u), &f))| {
-            if f == crate::boundary::Frames::<D>::NONE {
+        .map(|(i, (x, u))| {
+            let Some(frame) = frames.get(i) else {
                 return 0;
-            }
-            let frame = &frames.frames[f as usize];
+            };
             let mut hit = 0;
-            for plane in &frame.planes[..frame.count as usize] {
+            for plane in frame.planes {
                 let d = plane.distance(x);
                 if d < 0.0 {
                     // Reflect back, but not closer than `min_gap`: a particle
