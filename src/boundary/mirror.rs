@@ -362,11 +362,19 @@ pub fn frame_at<const D: usize>(
     while count < D {
         let mut next: Option<(f64, usize)> = None;
         grid.for_each_within(x, corner_reach, |m, _, d2| {
+            let distinct = |n: &Vector<D>| {
+                planes[..count]
+                    .iter()
+                    .all(|p| p.normal.dot(n) < DISTINCT_NORMAL_COS)
+            };
+            // A one-sided marker's plane has the marker's own normal: most
+            // candidates (the same flat wall) are rejected on it before
+            // their plane is built, which was most of the 3D search time.
+            if matches!(markers.sides_of(m), Sides::One) && !distinct(&markers.normal[m]) {
+                return;
+            }
             let candidate = plane_of(m);
-            let distinct = planes[..count]
-                .iter()
-                .all(|p| p.normal.dot(&candidate.normal) < DISTINCT_NORMAL_COS);
-            if !distinct || candidate.distance(x) <= 0.0 {
+            if !distinct(&candidate.normal) || candidate.distance(x) <= 0.0 {
                 return;
             }
             let concave = planes[..count]
