@@ -212,7 +212,7 @@ fn bad_study_files_name_the_line_the_field_and_what_is_allowed() {
         &edit("WallTime,", "WallClock,"),
         &[
             "study.ron:14:18: metrics.2: unknown metric `WallClock`",
-            "allowed: Period, Decay, Hydrostatic, MaxSpeed, WallTime, Steps, PpeIterations",
+            "allowed: Period, Decay, DecayFit, Hydrostatic, MaxSpeed, WallTime, Steps, PpeIterations",
         ],
     );
     study_fails(
@@ -228,6 +228,14 @@ fn bad_study_files_name_the_line_the_field_and_what_is_allowed() {
         "study_unknown_probe",
         &edit("MaxSpeed(probe: \"speed\")", "MaxSpeed(probe: \"sped\")"),
         &["study.ron:13:18: metrics.1.probe: the case has no probe `sped`; its probes are: bottom, level, speed"],
+    );
+    study_fails(
+        "study_fit_unknown_gauge",
+        &edit(
+            "MaxSpeed(probe: \"speed\")",
+            "DecayFit(gauges: [\"level\"], opposite: [\"levle\"])",
+        ),
+        &["study.ron:13:48: metrics.1.opposite.0: the case has no probe `levle`"],
     );
     study_fails(
         "study_wrong_probe_kind",

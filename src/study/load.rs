@@ -101,12 +101,28 @@ fn check_metrics(study: &Study, base: &Case) -> Result<(), (String, String)> {
     let names: Vec<String> = probes.iter().map(name).collect();
     let mut columns = std::collections::HashSet::new();
     for (k, m) in study.metrics.iter().enumerate() {
-        if let Some(wanted) = m.probe() {
-            let field = match m {
-                MetricSpec::Period { .. } | MetricSpec::Decay { .. } => "gauge",
-                _ => "probe",
+        if let MetricSpec::DecayFit { gauges, .. } = m {
+            if gauges.is_empty() {
+                return Err((
+                    format!("metrics.{k}.gauges"),
+                    "is empty: name at least one WaterHeight gauge, e.g. gauges: [\"left_wall\"]"
+                        .into(),
+                ));
+            }
+        }
+        for (g, wanted) in m.probes().into_iter().enumerate() {
+            let path = match m {
+                MetricSpec::Period { .. } | MetricSpec::Decay { .. } => {
+                    format!("metrics.{k}.gauge")
+                }
+                MetricSpec::DecayFit { gauges, .. } if g < gauges.len() => {
+                    format!("metrics.{k}.gauges.{g}")
+                }
+                MetricSpec::DecayFit { gauges, .. } => {
+                    format!("metrics.{k}.opposite.{}", g - gauges.len())
+                }
+                _ => format!("metrics.{k}.probe"),
             };
-            let path = format!("metrics.{k}.{field}");
             let Some(probe) = probes.iter().find(|p| name(p) == wanted) else {
                 return Err((
                     path,

@@ -8,7 +8,9 @@
 //! | [`variants`] | the product of `vary` and the explicit variants, their directory names |
 //! | [`run`] | running variants in parallel, one progress bar each, failures kept per row |
 //! | [`metrics`] | period, decay per period, hydrostatic pressure error, maximum speed |
+//! | [`fit`] | least-squares fit of a damped oscillation: period and decay with standard errors |
 //! | [`table`] | `study.csv` and a PNG per metric |
+pub mod fit;
 pub mod load;
 pub mod metrics;
 pub mod run;

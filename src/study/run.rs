@@ -2,9 +2,9 @@
 //! each with a progress bar, a failure kept in its row.
 
 use super::load::LoadedStudy;
-use super::metrics;
 use super::schema::MetricSpec;
 use super::variants::Variant;
+use super::{fit, metrics};
 use crate::case::load::apply_overrides;
 use crate::case::{Probe, Setup, Source};
 use crate::dim::{Dim, Dimension};
@@ -277,6 +277,25 @@ fn measure(
             let (t, x) = series(gauge)?;
             vec![metrics::decay_per_period(&t, &x)?]
         }
+        MetricSpec::DecayFit {
+            gauges,
+            opposite,
+            target,
+            ..
+        } => {
+            let read = |names: &[String]| -> Result<Vec<Vec<f64>>> {
+                names.iter().map(|n| column(n)).collect()
+            };
+            let signal = fit::gauge_signal(&read(gauges)?, &read(opposite)?)?;
+            let (t, x) = metrics::window(time, &signal, from, to);
+            let f = fit::fit_oscillation(&t, &x)?;
+            let mut v = vec![f.period(), f.period_se()];
+            if let Some(target) = target {
+                v.push(f.period() / target - 1.0);
+            }
+            v.extend([f.decay_per_period(), f.decay_per_period_se()]);
+            v
+        }
         MetricSpec::Hydrostatic { probe, .. } => {
             let (_, p) = series(probe)?;
             let reference = *r
@@ -295,4 +314,75 @@ fn measure(
         MetricSpec::Steps => vec![summary.steps as f64],
         MetricSpec::PpeIterations => vec![summary.mean_ppe_iterations],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// `DecayFit` reads its gauge groups, takes the antisymmetric part and
+    /// fills its columns in the documented order: a wave decaying by 1 %
+    /// per period at T = 1.2 s on the left, its mirror image plus a level
+    /// drift (symmetric, so cancelled) on the right.
+    #[test]
+    fn decay_fit_fills_its_columns_from_the_gauge_groups() {
+        let (period, loss): (f64, f64) = (1.2, 0.01);
+        let delta = -(1.0 - loss).ln() / period;
+        let time: Vec<f64> = (0..=800).map(|k| k as f64 * 0.01).collect();
+        let wave = |t: f64| 0.01 * (-delta * t).exp() * (2.0 * PI * t / period).cos();
+        let column = |name: &str| -> Result<Vec<f64>> {
+            let sign = match name {
+                "a" | "b" => 1.0,
+                "c" => -1.0,
+                other => anyhow::bail!("no column {other}"),
+            };
+            Ok(time
+                .iter()
+                .map(|&t| 0.5 - 1e-3 * t + sign * wave(t))
+                .collect())
+        };
+        let spec = MetricSpec::DecayFit {
+            gauges: vec!["a".into(), "b".into()],
+            opposite: vec!["c".into()],
+            name: Some("anti".into()),
+            from: 0.2,
+            to: None,
+            target: Some(1.25),
+        };
+        assert_eq!(
+            spec.columns(),
+            [
+                "fit_period_anti",
+                "fit_period_se_anti",
+                "fit_period_error_anti",
+                "fit_decay_anti",
+                "fit_decay_se_anti"
+            ]
+        );
+        let summary = RunSummary::new(1, 1.0, 1, 1, 8.0);
+        let reference = Reference {
+            rho_g: 1.0,
+            g: 1.0,
+            fill_height: 1.0,
+            pressure: HashMap::new(),
+        };
+        let v = measure(&spec, &time, &column, &summary, &reference).unwrap();
+        assert_eq!(v.len(), 5);
+        assert!((v[0] - period).abs() < 1e-9, "{v:?}");
+        assert!((v[2] - (period / 1.25 - 1.0)).abs() < 1e-9, "{v:?}");
+        assert!((v[3] - loss).abs() < 1e-9, "{v:?}");
+        assert!(v[1] >= 0.0 && v[4] >= 0.0 && v[4] < 1e-6, "{v:?}");
+        // A missing gauge is an error naming it.
+        let bad = MetricSpec::DecayFit {
+            gauges: vec!["a".into()],
+            opposite: vec!["z".into()],
+            name: None,
+            from: 0.0,
+            to: None,
+            target: None,
+        };
+        let e = measure(&bad, &time, &column, &summary, &reference).unwrap_err();
+        assert!(e.to_string().contains("no column z"), "{e}");
+    }
 }

@@ -55,6 +55,31 @@ pub enum MetricSpec {
         #[serde(default)]
         to: Option<f64>,
     },
+    /// Period and decay per period, with standard errors, from a
+    /// least-squares fit of a damped cosine (plus a bound second harmonic
+    /// and a linear level drift) to every sample of the window (see
+    /// `study::fit`): steadier than [`MetricSpec::Decay`]'s crest ratios
+    /// over a few periods. The signal is the mean of `gauges`, or, with
+    /// `opposite`, half the difference of the means of the two groups (the
+    /// antisymmetric part of a mode-1 standing wave, free of the level
+    /// drift and the second harmonic). Several gauges per group average
+    /// across a 3D slab. `name` (default: the first gauge) names the columns
+    /// `fit_period_<name>`, `fit_period_se_<name>`, with `target` [s] also
+    /// `fit_period_error_<name>` = period / target − 1, then
+    /// `fit_decay_<name>` (1 − e^{−δT}) and `fit_decay_se_<name>`.
+    DecayFit {
+        gauges: Vec<String>,
+        #[serde(default)]
+        opposite: Vec<String>,
+        #[serde(default)]
+        name: Option<String>,
+        #[serde(default)]
+        from: f64,
+        #[serde(default)]
+        to: Option<f64>,
+        #[serde(default)]
+        target: Option<f64>,
+    },
     /// A `Pressure` probe against hydrostatics, as fractions of ρ g H with H
     /// the fill height (top of the highest fluid block above its lowest
     /// bottom). The reference is ρ g (H − y) averaged with the probe's own
@@ -100,6 +125,16 @@ impl MetricSpec {
                 c
             }
             MetricSpec::Decay { gauge, .. } => vec![format!("decay_{gauge}")],
+            MetricSpec::DecayFit { target, .. } => {
+                let n = self.fit_name();
+                let mut c = vec![format!("fit_period_{n}"), format!("fit_period_se_{n}")];
+                if target.is_some() {
+                    c.push(format!("fit_period_error_{n}"));
+                }
+                c.push(format!("fit_decay_{n}"));
+                c.push(format!("fit_decay_se_{n}"));
+                c
+            }
             MetricSpec::Hydrostatic { probe, .. } => ["p_mean_error", "p_rms_error", "p_rms_noise"]
                 .iter()
                 .map(|m| format!("{m}_{probe}"))
@@ -116,14 +151,26 @@ impl MetricSpec {
         }
     }
 
-    /// The probe column the metric reads, if any.
-    pub fn probe(&self) -> Option<&str> {
+    /// The probe columns the metric reads (none for run statistics).
+    pub fn probes(&self) -> Vec<&str> {
         match self {
-            MetricSpec::Period { gauge, .. } | MetricSpec::Decay { gauge, .. } => Some(gauge),
+            MetricSpec::Period { gauge, .. } | MetricSpec::Decay { gauge, .. } => vec![gauge],
+            MetricSpec::DecayFit {
+                gauges, opposite, ..
+            } => gauges.iter().chain(opposite).map(String::as_str).collect(),
             MetricSpec::Hydrostatic { probe, .. } | MetricSpec::MaxSpeed { probe, .. } => {
-                Some(probe)
+                vec![probe]
             }
-            _ => None,
+            _ => Vec::new(),
+        }
+    }
+
+    /// The column suffix of a `DecayFit` (its `name`, else its first gauge).
+    fn fit_name(&self) -> &str {
+        match self {
+            MetricSpec::DecayFit { name: Some(n), .. } => n,
+            MetricSpec::DecayFit { gauges, .. } => gauges.first().map_or("", String::as_str),
+            _ => "",
         }
     }
 
@@ -132,6 +179,7 @@ impl MetricSpec {
         match self {
             MetricSpec::Period { from, to, .. }
             | MetricSpec::Decay { from, to, .. }
+            | MetricSpec::DecayFit { from, to, .. }
             | MetricSpec::Hydrostatic { from, to, .. }
             | MetricSpec::MaxSpeed { from, to, .. } => (*from, to.unwrap_or(f64::INFINITY)),
             _ => (0.0, f64::INFINITY),

@@ -1,0 +1,362 @@
+//! `papers/smoothing_damping/`: the plots and table of the smoothing study
+//! (`mpsbem study studies/smoothing_damping.ron`), from its output
+//! directory: `decay.png` (decay per period against smoothing passes, one
+//! line per PPE source), `period.png` (period error, likewise),
+//! `elevation.png` (the left-wall elevation against time for each number
+//! of passes with one source: the report's Fig. 7 in the report's form)
+//! and `table.md`.
+//!
+//! Period and decay are measured here on the antisymmetric part of the two
+//! wall gauges, `(η_left − η_right)/2`, from 0.2 s to the end (the study's
+//! own columns use the left gauge alone): the divergence-only sources lose
+//! volume, and the falling mean level of a single gauge hides its
+//! oscillation from the mean-crossing detector, while the mode-1 wave is
+//! antisymmetric and the level change is not. The level change (the mean
+//! of the two gauges, end minus start) is a column of its own.
+//!
+//! `cargo run --release --bin smoothing_damping_paper -- [--study DIR] [--source NAME] [--out DIR]`
+//! (defaults `out/smoothing_damping`, `Mixed(gamma: 0.01)`,
+//! `papers/smoothing_damping`).
+//!
+//! Both are also measured by the least-squares fit of a damped cosine to
+//! every sample of the window (`mpsbem::study::fit`), with standard errors;
+//! the crest ratios of two or three periods scatter by about ±0.5 % per
+//! period, the fit's error bars say how far its numbers can be trusted.
+//!
+//! With `--table NAME` it only measures every variant of any standing-wave
+//! study (the refinement, 3D and strong-smoothing studies) the same way
+//! and writes `NAME.md` and `NAME.csv` (window, fitted period error and
+//! decay per period with standard errors, crest-ratio decay, level change,
+//! residual, wall time); with `--x COLUMN` also `NAME.png`, the fitted decay
+//! (± one standard error) against that study column.
+//!
+//! `--gauges L1,L2/R1,R2` picks the gauge columns averaged on each side
+//! (default `left_wall/right_wall`; the 3D slab has one gauge per particle
+//! column, `left_y1,..,left_y4/right_y1,..,right_y4`), and `--from`/`--to`
+//! the window [s] (default 0.2 s to the end).
+
+mod measure;
+
+use anyhow::{bail, Context, Result};
+use measure::{measure, Gauges, Measured, TARGET};
+use mpsbem::output::csv::split_line;
+use mpsbem::output::{plot_xy, write_atomic, Series};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+const PASSES: &str = "mps.pressure_smoothing.passes";
+const SOURCE: &str = "mps.source";
+
+/// One row of `study.csv`, by column name.
+type Row = BTreeMap<String, String>;
+
+fn read_study(path: &Path) -> Result<Vec<Row>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut lines = text.lines();
+    let header = split_line(lines.next().context("study.csv is empty")?);
+    Ok(lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| header.iter().cloned().zip(split_line(l)).collect())
+        .collect())
+}
+
+fn number(row: &Row, key: &str) -> Option<f64> {
+    row.get(key).and_then(|v| v.parse().ok())
+}
+
+/// `L1,L2/R1,R2` → the two gauge groups.
+fn parse_gauges(spec: &str) -> Result<(Vec<String>, Vec<String>)> {
+    let (l, r) = spec.split_once('/').with_context(|| {
+        format!("--gauges `{spec}`: give LEFT/RIGHT, e.g. left_wall/right_wall")
+    })?;
+    let list = |s: &str| -> Vec<String> {
+        s.split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .map(String::from)
+            .collect()
+    };
+    let (l, r) = (list(l), list(r));
+    if l.is_empty() || r.is_empty() {
+        bail!("--gauges `{spec}`: both sides need at least one gauge");
+    }
+    Ok((l, r))
+}
+
+fn seconds(arg: Option<String>, flag: &str) -> Result<f64> {
+    let v = arg.with_context(|| format!("{flag} needs a time in seconds"))?;
+    v.parse()
+        .with_context(|| format!("{flag} `{v}` is not a number of seconds"))
+}
+
+fn pct(v: &Result<f64, String>, sign: bool) -> String {
+    match v {
+        Ok(v) if sign => format!("{:+.2} %", 100.0 * v),
+        Ok(v) => format!("{:.2} %", 100.0 * v),
+        Err(_) => "no oscillation".into(),
+    }
+}
+
+/// Fitted period error and decay per period, "± se" in per cent.
+fn fit_cells(m: &Measured) -> (String, String) {
+    match &m.fit {
+        Ok(f) => (
+            format!(
+                "{:+.2} ± {:.2} %",
+                100.0 * (f.period() / TARGET - 1.0),
+                100.0 * f.period_se() / TARGET
+            ),
+            format!(
+                "{:.2} ± {:.2} %",
+                100.0 * f.decay_per_period(),
+                100.0 * f.decay_per_period_se()
+            ),
+        ),
+        Err(e) => (format!("fit failed: {e}"), "—".into()),
+    }
+}
+
+fn main() -> Result<()> {
+    let mut study = PathBuf::from("out/smoothing_damping");
+    let mut out = PathBuf::from("papers/smoothing_damping");
+    let mut shown = "Mixed(gamma: 0.01)".to_string();
+    let mut table_only: Option<String> = None;
+    let mut x_column: Option<String> = None;
+    let mut gauges = Gauges {
+        left: vec!["left_wall".into()],
+        right: vec!["right_wall".into()],
+        from: 0.2,
+        to: f64::INFINITY,
+    };
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--study" => study = args.next().context("--study needs a directory")?.into(),
+            "--out" => out = args.next().context("--out needs a directory")?.into(),
+            "--source" => shown = args.next().context("--source needs a name")?,
+            "--table" => table_only = Some(args.next().context("--table needs a name")?),
+            "--x" => x_column = Some(args.next().context("--x needs a study.csv column")?),
+            "--gauges" => {
+                (gauges.left, gauges.right) =
+                    parse_gauges(&args.next().context("--gauges needs LEFT/RIGHT")?)?
+            }
+            "--from" => gauges.from = seconds(args.next(), "--from")?,
+            "--to" => gauges.to = seconds(args.next(), "--to")?,
+            other => bail!("unknown argument `{other}`; see the file's doc comment"),
+        }
+    }
+    if !(gauges.from >= 0.0 && gauges.to > gauges.from) {
+        bail!(
+            "the window --from {} --to {} is empty: give 0 <= from < to",
+            gauges.from,
+            gauges.to
+        );
+    }
+    let rows = read_study(&study.join("study.csv"))?;
+    std::fs::create_dir_all(&out)?;
+    let mut measured = Vec::new();
+    for r in &rows {
+        let name = r
+            .get("variant")
+            .context("study.csv has no variant column")?;
+        measured.push(measure(&study.join(name).join("probes.csv"), &gauges)?);
+    }
+    if let Some(name) = table_only {
+        return write_table(&out, &name, &rows, &measured, &gauges, x_column.as_deref());
+    }
+    write_smoothing(&out, &shown, &rows, &measured)
+}
+
+/// `--table NAME`: `NAME.md`, `NAME.csv`, and with `--x` `NAME.png`.
+fn write_table(
+    out: &Path,
+    name: &str,
+    rows: &[Row],
+    measured: &[Measured],
+    g: &Gauges,
+    x_column: Option<&str>,
+) -> Result<()> {
+    let mut md = String::new();
+    writeln!(
+        md,
+        "Gauges {} / {}, antisymmetric part; window as listed.\n",
+        g.left.join(","),
+        g.right.join(",")
+    )?;
+    writeln!(
+        md,
+        "| variant | window | period error (fit) | decay per period (fit) | decay (crest ratios) | level change | residual RMS | wall s |"
+    )?;
+    writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|")?;
+    let mut csv = String::from(
+        "variant,from,to,fit_period,fit_period_se,fit_period_error,fit_decay,fit_decay_se,\
+         fit_amplitude,fit_residual_rms,fit_residual_lag1,crest_period_error,crest_decay,\
+         level_change,wall_seconds,steps\n",
+    );
+    let plain =
+        |r: &Row, k: &str, d: usize| number(r, k).map_or("—".into(), |v| format!("{v:.d$}"));
+    let num = |v: Option<f64>| v.map_or("NaN".into(), |v| format!("{v}"));
+    let mut points = Vec::new();
+    for (r, m) in rows.iter().zip(measured) {
+        let variant = r.get("variant").map_or("", |v| v);
+        let (pe, de) = fit_cells(m);
+        let rms = m
+            .fit
+            .as_ref()
+            .map_or("—".into(), |f| format!("{:.2} mm", 1e3 * f.residual_rms));
+        writeln!(
+            md,
+            "| {variant} | {:.1}–{:.1} s | {pe} | {de} | {} | {:+.1} mm | {rms} | {} |",
+            m.span.0,
+            m.span.1,
+            pct(&m.decay, false),
+            1e3 * m.level_change,
+            plain(r, "wall_seconds", 0),
+        )?;
+        let f = m.fit.as_ref().ok();
+        let cells = [
+            num(Some(m.span.0)),
+            num(Some(m.span.1)),
+            num(f.map(|f| f.period())),
+            num(f.map(|f| f.period_se())),
+            num(f.map(|f| f.period() / TARGET - 1.0)),
+            num(f.map(|f| f.decay_per_period())),
+            num(f.map(|f| f.decay_per_period_se())),
+            num(f.map(|f| f.amplitude)),
+            num(f.map(|f| f.residual_rms)),
+            num(f.map(|f| f.residual_lag1)),
+            num(m.period_error.as_ref().ok().copied()),
+            num(m.decay.as_ref().ok().copied()),
+            num(Some(m.level_change)),
+            num(number(r, "wall_seconds")),
+            num(number(r, "steps")),
+        ];
+        writeln!(csv, "{variant},{}", cells.join(","))?;
+        if let (Some(col), Some(f)) = (x_column, f) {
+            if let Some(x) = number(r, col) {
+                points.push((x, f.decay_per_period(), f.decay_per_period_se()));
+            }
+        }
+    }
+    write_atomic(&out.join(format!("{name}.md")), md.as_bytes())?;
+    write_atomic(&out.join(format!("{name}.csv")), csv.as_bytes())?;
+    if let Some(col) = x_column {
+        let at = |k: f64| -> Vec<(f64, f64)> {
+            points
+                .iter()
+                .map(|&(x, d, se)| (x, 100.0 * (d + k * se)))
+                .collect()
+        };
+        plot_xy(
+            &out.join(format!("{name}.png")),
+            &format!("Standing wave: fitted decay per period against {col}"),
+            col,
+            "decay per period [%] (fit, ± one standard error)",
+            &[
+                Series::line("fit", at(0.0)),
+                Series::markers("+ 1 s.e.", at(1.0)),
+                Series::markers("− 1 s.e.", at(-1.0)),
+            ],
+        )?;
+    }
+    print!("{md}");
+    Ok(())
+}
+
+/// The smoothing study: `decay.png`, `period.png`, `elevation.png`, `table.md`.
+fn write_smoothing(out: &Path, shown: &str, rows: &[Row], measured: &[Measured]) -> Result<()> {
+    // Sources in the order they first appear.
+    let mut sources: Vec<String> = Vec::new();
+    for r in rows {
+        let s = r.get(SOURCE).cloned().unwrap_or_default();
+        if !sources.contains(&s) {
+            sources.push(s);
+        }
+    }
+    let mut decay = Vec::new();
+    let mut period = Vec::new();
+    for s in &sources {
+        let pick = |f: &dyn Fn(&Measured) -> Option<f64>| -> Vec<(f64, f64)> {
+            rows.iter()
+                .zip(measured)
+                .filter(|(r, _)| r.get(SOURCE) == Some(s))
+                .filter_map(|(r, m)| Some((number(r, PASSES)?, 100.0 * f(m)?)))
+                .collect()
+        };
+        decay.push(Series::line(
+            s,
+            pick(&|m| m.fit.as_ref().ok().map(|f| f.decay_per_period())),
+        ));
+        period.push(Series::line(
+            s,
+            pick(&|m| m.fit.as_ref().ok().map(|f| f.period() / TARGET - 1.0)),
+        ));
+    }
+    plot_xy(
+        &out.join("decay.png"),
+        "Standing wave (L/l0 = 100): decay per period (fit) against pressure smoothing",
+        "smoothing passes (weight 0.5 each)",
+        "decay per period [%]",
+        &decay,
+    )?;
+    plot_xy(
+        &out.join("period.png"),
+        "Standing wave (L/l0 = 100): period error (fit) against pressure smoothing",
+        "smoothing passes (weight 0.5 each)",
+        "period error [%] (T / 1.1818 s − 1)",
+        &period,
+    )?;
+
+    // The left-wall elevation of one source at each number of passes.
+    let mut lines = Vec::new();
+    for (r, m) in rows.iter().zip(measured) {
+        if r.get(SOURCE).map(String::as_str) == Some(shown) {
+            let passes = r.get(PASSES).cloned().unwrap_or_default();
+            lines.push(Series::line(&format!("{passes} passes"), m.left.clone()));
+        }
+    }
+    plot_xy(
+        &out.join("elevation.png"),
+        &format!("Left-wall elevation, source {shown}, by smoothing passes"),
+        "t [s]",
+        "η − h at the left wall [mm]",
+        &lines,
+    )?;
+
+    let mut md = String::new();
+    writeln!(
+        md,
+        "| source | passes | period error (fit) | decay per period (fit) | decay (crest ratios) | level change | max speed / sqrt(gh) | PPE it | wall s |"
+    )?;
+    writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|")?;
+    let plain =
+        |r: &Row, k: &str, d: usize| number(r, k).map_or("—".into(), |v| format!("{v:.d$}"));
+    for s in &sources {
+        for (r, m) in rows
+            .iter()
+            .zip(measured)
+            .filter(|(r, _)| r.get(SOURCE) == Some(s))
+        {
+            let (pe, de) = fit_cells(m);
+            writeln!(
+                md,
+                "| {s} | {} | {pe} | {de} | {} | {:+.1} mm | {} | {} | {} |",
+                r.get(PASSES).map_or("", |v| v),
+                pct(&m.decay, false),
+                1e3 * m.level_change,
+                plain(r, "max_speed_sqrt_gh_max_speed", 3),
+                plain(r, "mean_ppe_iterations", 1),
+                plain(r, "wall_seconds", 0),
+            )?;
+        }
+    }
+    write_atomic(&out.join("table.md"), md.as_bytes())?;
+    println!(
+        "wrote decay.png, period.png, elevation.png, table.md in {}",
+        out.display()
+    );
+    print!("{md}");
+    Ok(())
+}

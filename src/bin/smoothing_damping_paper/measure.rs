@@ -1,0 +1,77 @@
+//! What the paper binary measures on one variant's `probes.csv`: the
+//! antisymmetric part of the wall gauges, `(η_left − η_right)/2` (each side
+//! the mean of its gauges), by the crest-ratio metrics and by the
+//! least-squares fit of `mpsbem::study::fit`, over one window.
+
+use anyhow::{Context, Result};
+use mpsbem::output::read_csv;
+use mpsbem::study::fit::{fit_oscillation, gauge_signal, DampedFit};
+use mpsbem::study::metrics::{decay_per_period, period, window};
+use std::path::Path;
+
+/// Target period of linear theory [s] (see `cases2d/standing_wave.ron`).
+pub const TARGET: f64 = 1.1818;
+
+/// The gauges and the window a measurement uses.
+#[derive(Debug, Clone)]
+pub struct Gauges {
+    pub left: Vec<String>,
+    pub right: Vec<String>,
+    pub from: f64,
+    pub to: f64,
+}
+
+/// Measurements of one run.
+pub struct Measured {
+    /// Period / TARGET − 1 and decay per period of the antisymmetric part
+    /// by zero crossings and crest ratios.
+    pub period_error: Result<f64, String>,
+    pub decay: Result<f64, String>,
+    /// The least-squares fit of the antisymmetric part.
+    pub fit: Result<DampedFit, String>,
+    /// The window actually covered, [first, last] sample time [s].
+    pub span: (f64, f64),
+    /// Mean level change [m] over the run (mean of all gauges, end − start).
+    pub level_change: f64,
+    /// (t, left elevation − h [mm]).
+    pub left: Vec<(f64, f64)>,
+}
+
+pub fn measure(probes: &Path, g: &Gauges) -> Result<Measured> {
+    let (names, data) = read_csv(probes)?;
+    let column = |name: &String| -> Result<Vec<f64>> {
+        let k = names
+            .iter()
+            .position(|n| n == name)
+            .with_context(|| format!("{} has no {name} column", probes.display()))?;
+        Ok(data.iter().map(|d| d[k]).collect())
+    };
+    let read = |names: &[String]| names.iter().map(column).collect::<Result<Vec<_>>>();
+    let (left, right) = (read(&g.left)?, read(&g.right)?);
+    let t: Vec<f64> = data.iter().map(|d| d[0]).collect();
+    let anti = gauge_signal(&left, &right)?;
+    let (tw, xw) = window(&t, &anti, g.from, g.to);
+    let left_mean = gauge_signal(&left, &[])?;
+    let level = gauge_signal(&[left_mean.clone(), gauge_signal(&right, &[])?], &[])?;
+    let level_change = match (level.first(), level.last()) {
+        (Some(a), Some(b)) => b - a,
+        _ => f64::NAN,
+    };
+    Ok(Measured {
+        period_error: period(&tw, &xw)
+            .map(|p| p / TARGET - 1.0)
+            .map_err(|e| e.to_string()),
+        decay: decay_per_period(&tw, &xw).map_err(|e| e.to_string()),
+        fit: fit_oscillation(&tw, &xw).map_err(|e| format!("{e:#}")),
+        span: (
+            tw.first().copied().unwrap_or(f64::NAN),
+            tw.last().copied().unwrap_or(f64::NAN),
+        ),
+        level_change,
+        left: t
+            .iter()
+            .zip(&left_mean)
+            .map(|(&t, &h)| (t, (h - 0.5) * 1e3))
+            .collect(),
+    })
+}
