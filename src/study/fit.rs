@@ -261,6 +261,43 @@ pub fn fit_oscillation(t: &[f64], x: &[f64]) -> Result<DampedFit> {
     fit_damped(t, x, guess)
 }
 
+/// Amplitude of the oscillation at angular frequency `omega` in each whole
+/// period from the window start: `(mid time, sqrt(a² + b²))` of the
+/// least-squares `a cos ωt + b sin ωt + c + e (t − t_mid) + f cos 2ωt +
+/// g sin 2ωt` over that period. A free phase, level and level slope per
+/// period make it blind to slow phase and level drifts (a ramp within a
+/// period is not orthogonal to the sine, whence the slope term, nor to the
+/// second harmonic, whence that): it
+/// shows whether the amplitude decays exponentially, as the fit assumes,
+/// or, e.g., drops at the start and then stays.
+pub fn period_amplitudes(t: &[f64], x: &[f64], omega: f64) -> Vec<(f64, f64)> {
+    let (Some(&t0), Some(&t1)) = (t.first(), t.last()) else {
+        return Vec::new();
+    };
+    let period = 2.0 * PI / omega;
+    let mut out = Vec::new();
+    let mut start = t0;
+    while start + period <= t1 + 1e-9 * period {
+        let lo = t.partition_point(|&v| v < start);
+        let hi = t.partition_point(|&v| v < start + period);
+        let mid = start + 0.5 * period;
+        let mut ata = nalgebra::Matrix6::<f64>::zeros();
+        let mut atb = nalgebra::Vector6::<f64>::zeros();
+        for k in lo..hi {
+            let (sn, cs) = (omega * t[k]).sin_cos();
+            let (sn2, cs2) = (2.0 * omega * t[k]).sin_cos();
+            let g = nalgebra::Vector6::new(cs, sn, 1.0, t[k] - mid, cs2, sn2);
+            ata += g * g.transpose();
+            atb += g * x[k];
+        }
+        if let Some(c) = ata.cholesky().map(|ch| ch.solve(&atb)) {
+            out.push((mid, c[0].hypot(c[1])));
+        }
+        start += period;
+    }
+    out
+}
+
 /// The signal a fit reads from gauge columns: the sample-wise mean of
 /// `gauges`, or, with `opposite` non-empty, half the difference of the two
 /// groups' means (the antisymmetric part of a standing wave between
@@ -412,6 +449,21 @@ mod tests {
         }
         assert_eq!(gauge_signal(&left, &[]).unwrap()[1], 0.48);
         assert!(gauge_signal(&[], &[]).is_err());
+    }
+
+    #[test]
+    fn period_amplitudes_follow_the_envelope() {
+        let (t, x, delta) = wave(0.02, 7.0, &|_| 0.0);
+        let amps = period_amplitudes(&t, &x, 2.0 * PI / T);
+        // 5 whole periods in 6.8 s; every term of the wave is in the
+        // per-period model but the envelope's change within the period
+        // (±1 %, even about the middle, so it biases the amplitude by
+        // ~(δT)²/24): 1e-3 of A.
+        assert_eq!(amps.len(), 5, "{amps:?}");
+        for (tm, a) in amps {
+            let want = A * (-delta * tm).exp();
+            assert!((a - want).abs() < 1e-3 * A, "at {tm}: {a} vs {want}");
+        }
     }
 
     #[test]

@@ -27,8 +27,10 @@
 //! study (the refinement, 3D and strong-smoothing studies) the same way
 //! and writes `NAME.md` and `NAME.csv` (window, fitted period error and
 //! decay per period with standard errors, crest-ratio decay, level change,
-//! residual, wall time); with `--x COLUMN` also `NAME.png`, the fitted decay
-//! (± one standard error) against that study column.
+//! residual, wall time, amplitude of each whole period), `NAME_amplitudes.csv`
+//! and `NAME_amplitude.png` (those amplitudes against time); with
+//! `--x COLUMN` also `NAME.png`, the fitted decay (± one standard error)
+//! against that study column.
 //!
 //! `--gauges L1,L2/R1,R2` picks the gauge columns averaged on each side
 //! (default `left_wall/right_wall`; the 3D slab has one gauge per particle
@@ -187,9 +189,11 @@ fn write_table(
     )?;
     writeln!(
         md,
-        "| variant | window | period error (fit) | decay per period (fit) | decay (crest ratios) | level change | residual RMS | wall s |"
+        "| variant | window | period error (fit) | decay per period (fit) | decay (crest ratios) | level change | residual RMS | wall s | amplitude per period [mm] |"
     )?;
-    writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|")?;
+    writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---|")?;
+    let mut amp_csv = String::from("variant,t_mid,amplitude\n");
+    let mut amp_lines = Vec::new();
     let mut csv = String::from(
         "variant,from,to,fit_period,fit_period_se,fit_period_error,fit_decay,fit_decay_se,\
          fit_amplitude,fit_residual_rms,fit_residual_lag1,crest_period_error,crest_decay,\
@@ -208,13 +212,25 @@ fn write_table(
             .map_or("—".into(), |f| format!("{:.2} mm", 1e3 * f.residual_rms));
         writeln!(
             md,
-            "| {variant} | {:.1}–{:.1} s | {pe} | {de} | {} | {:+.1} mm | {rms} | {} |",
+            "| {variant} | {:.1}–{:.1} s | {pe} | {de} | {} | {:+.1} mm | {rms} | {} | {} |",
             m.span.0,
             m.span.1,
             pct(&m.decay, false),
             1e3 * m.level_change,
             plain(r, "wall_seconds", 0),
+            m.amplitudes
+                .iter()
+                .map(|(_, a)| format!("{:.2}", 1e3 * a))
+                .collect::<Vec<_>>()
+                .join(", "),
         )?;
+        for (tm, a) in &m.amplitudes {
+            writeln!(amp_csv, "{variant},{tm},{a}")?;
+        }
+        amp_lines.push(Series::line(
+            variant,
+            m.amplitudes.iter().map(|&(tm, a)| (tm, 1e3 * a)).collect(),
+        ));
         let f = m.fit.as_ref().ok();
         let cells = [
             num(Some(m.span.0)),
@@ -242,6 +258,17 @@ fn write_table(
     }
     write_atomic(&out.join(format!("{name}.md")), md.as_bytes())?;
     write_atomic(&out.join(format!("{name}.csv")), csv.as_bytes())?;
+    write_atomic(
+        &out.join(format!("{name}_amplitudes.csv")),
+        amp_csv.as_bytes(),
+    )?;
+    plot_xy(
+        &out.join(format!("{name}_amplitude.png")),
+        "Standing wave: amplitude of the antisymmetric part, period by period",
+        "t [s] (middle of each period)",
+        "amplitude [mm]",
+        &amp_lines,
+    )?;
     if let Some(col) = x_column {
         let at = |k: f64| -> Vec<(f64, f64)> {
             points

@@ -5,7 +5,7 @@
 
 use anyhow::{Context, Result};
 use mpsbem::output::read_csv;
-use mpsbem::study::fit::{fit_oscillation, gauge_signal, DampedFit};
+use mpsbem::study::fit::{fit_oscillation, gauge_signal, period_amplitudes, DampedFit};
 use mpsbem::study::metrics::{decay_per_period, period, window};
 use std::path::Path;
 
@@ -29,6 +29,9 @@ pub struct Measured {
     pub decay: Result<f64, String>,
     /// The least-squares fit of the antisymmetric part.
     pub fit: Result<DampedFit, String>,
+    /// Amplitude [m] of each whole period of the window at the fitted
+    /// frequency, `(mid time, amplitude)` (empty if the fit failed).
+    pub amplitudes: Vec<(f64, f64)>,
     /// The window actually covered, [first, last] sample time [s].
     pub span: (f64, f64),
     /// Mean level change [m] over the run (mean of all gauges, end − start).
@@ -57,12 +60,17 @@ pub fn measure(probes: &Path, g: &Gauges) -> Result<Measured> {
         (Some(a), Some(b)) => b - a,
         _ => f64::NAN,
     };
+    let fit = fit_oscillation(&tw, &xw).map_err(|e| format!("{e:#}"));
+    let amplitudes = fit
+        .as_ref()
+        .map_or(Vec::new(), |f| period_amplitudes(&tw, &xw, f.omega));
     Ok(Measured {
         period_error: period(&tw, &xw)
             .map(|p| p / TARGET - 1.0)
             .map_err(|e| e.to_string()),
         decay: decay_per_period(&tw, &xw).map_err(|e| e.to_string()),
-        fit: fit_oscillation(&tw, &xw).map_err(|e| format!("{e:#}")),
+        fit,
+        amplitudes,
         span: (
             tw.first().copied().unwrap_or(f64::NAN),
             tw.last().copied().unwrap_or(f64::NAN),
