@@ -189,7 +189,7 @@ fn write_table(
     )?;
     writeln!(
         md,
-        "| variant | window | period error (fit) | decay per period (fit) | decay (crest ratios) | level change | residual RMS | wall s | amplitude per period [mm] |"
+        "| variant | window | period error (fit) | decay per period (fit) | decay (crest ratios) | level change to window end | residual RMS | wall s | amplitude per period [mm] |"
     )?;
     writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---|")?;
     let mut amp_csv = String::from("variant,t_mid,amplitude\n");

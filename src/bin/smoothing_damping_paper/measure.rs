@@ -34,7 +34,8 @@ pub struct Measured {
     pub amplitudes: Vec<(f64, f64)>,
     /// The window actually covered, [first, last] sample time [s].
     pub span: (f64, f64),
-    /// Mean level change [m] over the run (mean of all gauges, end − start).
+    /// Mean level change [m] (mean of all gauges) from the start of the run
+    /// to the end of the window.
     pub level_change: f64,
     /// (t, left elevation − h [mm]).
     pub left: Vec<(f64, f64)>,
@@ -56,7 +57,10 @@ pub fn measure(probes: &Path, g: &Gauges) -> Result<Measured> {
     let (tw, xw) = window(&t, &anti, g.from, g.to);
     let left_mean = gauge_signal(&left, &[])?;
     let level = gauge_signal(&[left_mean.clone(), gauge_signal(&right, &[])?], &[])?;
-    let level_change = match (level.first(), level.last()) {
+    // From the first sample of the run (the level as filled) to the
+    // window's end, so that a short window still shows the loss so far.
+    let (_, lw) = window(&t, &level, 0.0, g.to);
+    let level_change = match (lw.first(), lw.last()) {
         (Some(a), Some(b)) => b - a,
         _ => f64::NAN,
     };
