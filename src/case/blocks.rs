@@ -127,7 +127,15 @@ where
     let mut pts = match region {
         // The lattice starts at the box's corner: for a circle without
         // `min`, its bounding box, so the lattice is symmetric about the centre.
-        Some(r) => fill_region(&lo, &hi, l0, r, &obstacles, &walls.markers),
+        Some(r) => fill_region(
+            &lo,
+            &hi,
+            l0,
+            r,
+            &obstacles,
+            &walls.markers,
+            block.wall_layer,
+        ),
         None => fill_block(&lo, &hi, l0),
     };
     if let Some(surface) = &block.surface {

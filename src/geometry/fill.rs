@@ -7,11 +7,42 @@
 //! box that lie inside the region and no closer than half a spacing to the
 //! wall, measured along the normal of the nearest marker (the distance the
 //! mirror planes see): the same clearance the box fill gives a flat wall.
+//!
+//! Where the wall does not follow the lattice (a circle, a turned polygon)
+//! that leaves a gap: the lattice point next to the wall sits anywhere
+//! from `l0/2` to `3 l0/2` from it, and its mirror image twice that, so
+//! along a circle of R = 20 l0 nearly the whole wall row starts with
+//! `n < 0.85 n0` and is flagged free surface deep in the water (124 of 782
+//! particles more than 3 l0 below the top). The water then collapses into
+//! the gaps in the first 0.1 s (0.3 sqrt(gH)). With `wall_layer` (the
+//! default for these fills) the fill conforms to the wall instead:
+//!
+//! 1. a **wall layer**: one particle at `l0/2` along the normal of each
+//!    one-sided marker, skipping any closer than `LAYER_GAP` to one
+//!    already placed (markers may be finer than `l0`);
+//! 2. the lattice points (filtered as above) that are at least
+//!    `LATTICE_GAP` from every layer particle;
+//! 3. a **relaxation** of the particles within `RELAX_BAND` of a wall (and
+//!    more than `RELAX_TOP_FREEZE` below the fill's top, whose open side
+//!    would make them drift up): each step moves a particle by
+//!    `RELAX_STEP · Σ (1 − r/rc)² r̂` over its real neighbours and their
+//!    images across its nearest marker's plane within `rc = RELAX_RADIUS`,
+//!    then puts it back to `l0/2` from the wall if it came closer. On the
+//!    square lattice and on an aligned wall row with its images the sum
+//!    vanishes by symmetry, so an aligned fill is already relaxed; where
+//!    the layer and the lattice meet it spreads the overlap into the gaps.
+//!
+//! Measured at the first step in the circle: no particle deeper than 3 l0
+//! is flagged (124 before), the top stays within 0.01 l0 of the level.
+//! The mean density of the relaxed band comes out a few percent above
+//! `n0` in patches (`LATTICE_GAP` trades that against gaps:
+//! 0.6 l0 leaves 67 deep flags, 0.7 l0 122).
 
-use crate::boundary::WallMarkers;
+use crate::boundary::{Sides, WallMarkers};
 use crate::dim::Vector;
 use crate::geometry::Region;
 use crate::neighbors::CellGrid;
+use rayon::prelude::*;
 
 /// Lattice points of spacing `l0` filling `[lo, hi]` (cell centres).
 pub fn fill_block<const D: usize>(lo: &Vector<D>, hi: &Vector<D>, l0: f64) -> Vec<Vector<D>> {
@@ -51,9 +82,23 @@ fn wall_clearance<const D: usize>(
     best.map(|(_, m)| (p - markers.position[m]).dot(&markers.normal[m]))
 }
 
+/// Layer particles closer than this to one already placed are skipped [l0].
+const LAYER_GAP: f64 = 0.9;
+/// Lattice points closer than this to a layer particle are dropped [l0]:
+/// the relaxation spreads the overlap (module doc).
+const LATTICE_GAP: f64 = 0.5;
+/// Relaxation: steps, step factor, pair radius, band near the walls and
+/// frozen depth below the top [l0].
+const RELAX_STEPS: usize = 300;
+const RELAX_STEP: f64 = 0.05;
+const RELAX_RADIUS: f64 = 1.5;
+const RELAX_BAND: f64 = 3.0;
+const RELAX_TOP_FREEZE: f64 = 1.5;
+
 /// Lattice points of `[lo, hi]` (aligned with `lo`) inside `region`, at
 /// least `l0/2` from every wall (nearest-marker plane distance), and
-/// outside every region of `obstacles`.
+/// outside every region of `obstacles`; with `wall_layer`, made to
+/// conform to the walls (module doc).
 pub fn fill_region<const D: usize>(
     lo: &Vector<D>,
     hi: &Vector<D>,
@@ -61,6 +106,7 @@ pub fn fill_region<const D: usize>(
     region: &Region<D>,
     obstacles: &[&Region<D>],
     markers: &WallMarkers<D>,
+    wall_layer: bool,
 ) -> Vec<Vector<D>> {
     let reach = 2.0 * l0;
     let mut grid = CellGrid::new(*lo, *hi, reach);
@@ -68,9 +114,171 @@ pub fn fill_region<const D: usize>(
     // Round-off in the lattice and in curved marker positions must not drop
     // a row that the box fill would keep at exactly l0/2.
     let min_clearance = 0.5 * l0 * (1.0 - 1e-6);
-    fill_block(lo, hi, l0)
-        .into_iter()
-        .filter(|p| region.contains(p) && !obstacles.iter().any(|o| o.contains(p)))
-        .filter(|p| wall_clearance(p, markers, &grid, reach).is_none_or(|d| d >= min_clearance))
-        .collect()
+    // Inside the block (lattice points are by construction; layer points
+    // must also stay half a spacing below its top, as the lattice's top
+    // row does), inside the region, outside obstacles, clear of the walls.
+    let top = hi[D - 1] - min_clearance;
+    let keep = |p: &Vector<D>| {
+        (0..D).all(|k| p[k] >= lo[k] && p[k] <= hi[k])
+            && p[D - 1] <= top
+            && region.contains(p)
+            && !obstacles.iter().any(|o| o.contains(p))
+            && wall_clearance(p, markers, &grid, reach).is_none_or(|d| d >= min_clearance)
+    };
+    let lattice = fill_block(lo, hi, l0).into_iter().filter(|p| keep(p));
+    if !wall_layer {
+        return lattice.collect();
+    }
+    let mut layer = PointSet::new(l0);
+    for m in 0..markers.len() {
+        // Plates have water on both sides and are not a region's boundary.
+        if !matches!(markers.sides_of(m), Sides::One) {
+            continue;
+        }
+        let c = markers.position[m] + markers.normal[m] * (0.5 * l0);
+        if keep(&c) && !layer.any_within(&c, LAYER_GAP * l0) {
+            layer.insert(c);
+        }
+    }
+    let mut out = layer.points.clone();
+    out.extend(lattice.filter(|p| !layer.any_within(p, LATTICE_GAP * l0)));
+    relax(&mut out, markers, &grid, l0, hi[D - 1], &keep);
+    out
+}
+
+/// The nearest marker within `reach`, if any.
+fn nearest_marker<const D: usize>(p: &Vector<D>, grid: &CellGrid<D>, reach: f64) -> Option<usize> {
+    let mut best: Option<(f64, usize)> = None;
+    grid.for_each_within(p, reach, |m, _, d2| {
+        if best.is_none_or(|(b, bm)| d2 < b || (d2 == b && m < bm)) {
+            best = Some((d2, m));
+        }
+    });
+    best.map(|(_, m)| m)
+}
+
+/// The relaxation of step 3 (module doc). `keep` is the fill's filter: a
+/// move that would leave the fill's region (or go above its top) is not
+/// made.
+fn relax<const D: usize>(
+    pts: &mut [Vector<D>],
+    markers: &WallMarkers<D>,
+    grid: &CellGrid<D>,
+    l0: f64,
+    top: f64,
+    keep: &impl Fn(&Vector<D>) -> bool,
+) {
+    if pts.is_empty() {
+        return;
+    }
+    let reach = 2.0 * l0;
+    let rc = RELAX_RADIUS * l0;
+    let band = RELAX_BAND * l0;
+    let min_clearance = 0.5 * l0;
+    let plane_of = |p: &Vector<D>, within: f64| {
+        nearest_marker(p, grid, within).map(|m| (markers.position[m], markers.normal[m]))
+    };
+    let movable: Vec<bool> = pts
+        .iter()
+        .map(|p| {
+            top - p[D - 1] > RELAX_TOP_FREEZE * l0
+                && plane_of(p, band).is_some_and(|(m, n)| (p - m).dot(&n) < band)
+        })
+        .collect();
+    let lo = pts.iter().fold(pts[0], |a, p| a.inf(p)) - Vector::<D>::repeat(rc);
+    let hi = pts.iter().fold(pts[0], |a, p| a.sup(p)) + Vector::<D>::repeat(rc);
+    let mut neighbours = CellGrid::new(lo, hi, rc);
+    for _ in 0..RELAX_STEPS {
+        neighbours.rebuild(pts);
+        let moves: Vec<Vector<D>> = (0..pts.len())
+            .into_par_iter()
+            .map(|i| {
+                if !movable[i] {
+                    return Vector::<D>::zeros();
+                }
+                let x = pts[i];
+                let mut f = Vector::<D>::zeros();
+                let mut push = |r: Vector<D>| {
+                    let d = r.norm();
+                    if d < rc && d > 1e-12 * l0 {
+                        let s = 1.0 - d / rc;
+                        f += r * (s * s / d);
+                    }
+                };
+                neighbours.for_each_within(&x, rc, |j, rel, _| {
+                    if j != i {
+                        push(-rel);
+                    }
+                });
+                // Images across the plane: y's image is within rc of x
+                // exactly when y is within rc of x's image.
+                if let Some((m, n)) = plane_of(&x, reach) {
+                    let reflect = |y: Vector<D>| y - n * (2.0 * (y - m).dot(&n));
+                    let xi = reflect(x);
+                    neighbours.for_each_within(&xi, rc, |_, rel, _| push(x - reflect(xi + rel)));
+                }
+                f * (RELAX_STEP * l0)
+            })
+            .collect();
+        for ((p, d), _) in pts.iter_mut().zip(&moves).zip(&movable).filter(|(_, &m)| m) {
+            let mut q = *p + d;
+            if let Some((m, n)) = plane_of(&q, reach) {
+                let c = (q - m).dot(&n);
+                if c < min_clearance {
+                    q += n * (min_clearance - c);
+                }
+            }
+            if keep(&q) {
+                *p = q;
+            }
+        }
+    }
+}
+
+/// Points binned in cells of side `cell`, for "is any point closer than r"
+/// queries (r ≤ cell) while the set grows.
+struct PointSet<const D: usize> {
+    cell: f64,
+    points: Vec<Vector<D>>,
+    bins: std::collections::HashMap<[i64; D], Vec<usize>>,
+}
+
+impl<const D: usize> PointSet<D> {
+    fn new(cell: f64) -> Self {
+        PointSet {
+            cell,
+            points: Vec::new(),
+            bins: Default::default(),
+        }
+    }
+
+    fn key(&self, p: &Vector<D>) -> [i64; D] {
+        let mut k = [0i64; D];
+        for (a, ka) in k.iter_mut().enumerate() {
+            *ka = (p[a] / self.cell).floor() as i64;
+        }
+        k
+    }
+
+    fn insert(&mut self, p: Vector<D>) {
+        let k = self.key(&p);
+        self.bins.entry(k).or_default().push(self.points.len());
+        self.points.push(p);
+    }
+
+    fn any_within(&self, p: &Vector<D>, r: f64) -> bool {
+        let k = self.key(p);
+        let r2 = r * r;
+        (0..3usize.pow(D as u32)).any(|mut code| {
+            let mut c = k;
+            for ca in c.iter_mut() {
+                *ca += (code % 3) as i64 - 1;
+                code /= 3;
+            }
+            self.bins.get(&c).is_some_and(|idx| {
+                idx.iter()
+                    .any(|&j| (self.points[j] - p).norm_squared() < r2)
+            })
+        })
+    }
 }
