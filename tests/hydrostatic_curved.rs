@@ -68,8 +68,18 @@ fn water_top<const D: usize>(
     central: &impl Fn(&Vector<D>) -> bool,
 ) -> f64 {
     let mut columns: std::collections::HashMap<Vec<i64>, f64> = Default::default();
-    for p in pos.iter().filter(|p| central(p)) {
+    for p in pos {
         let key: Vec<i64> = (0..D - 1).map(|k| (p[k] / l0).floor() as i64).collect();
+        // A column is central by its centre, not by the particle: a
+        // particle of the wall layer low down at the edge of the central
+        // disc (3D) would otherwise count as its column's top.
+        let mut centre = *p;
+        for k in 0..D - 1 {
+            centre[k] = (key[k] as f64 + 0.5) * l0;
+        }
+        if !central(&centre) {
+            continue;
+        }
         let top = columns.entry(key).or_insert(f64::MIN);
         *top = top.max(p[D - 1]);
     }
@@ -265,6 +275,10 @@ fn hydrostatic_circle_2d_surface_pressure_matches_depth() {
 /// (which made these tanks blow up: `papers/near_wall_flow/`).
 const SURFACE_PRESSURE: &str = "mps.surface_pressure=(max_depth: 2.0, scan: None)";
 
+/// The fill conforming to the wall (`geometry::fill`): no gaps along the
+/// wall flagged free surface at the start.
+const WALL_LAYER: &str = "fluid_blocks.0.wall_layer=true";
+
 /// The issue's bound on spurious flow in the curved tank (1 % of sqrt(gH)).
 /// Not met: 0.07–0.14 sqrt(gH) over 1–2 s with the defaults; 0.10 with the
 /// corrected gradient and hydrostatic mirrors, slowly decaying (≈ 0.04 by
@@ -274,11 +288,17 @@ const SURFACE_PRESSURE: &str = "mps.surface_pressure=(max_depth: 2.0, scan: None
 /// the particle arrangement, not the curvature (module doc). With the
 /// surface pressure at the estimated surface (run here): 0.111 against
 /// 0.141 without it, with the defaults; 0.284 against 0.283 with the
-/// still-water options.
+/// still-water options. With the fill conforming to the wall as well
+/// (`WALL_LAYER`, run here): 0.140 against 0.126 without it; the wall rows
+/// no longer collapse into the fill's gaps (0.05 sqrt(gH) at 0.1 s against
+/// 0.32), but the defaults' own churn (0.11 in the aligned box) remains.
 #[test]
-#[ignore = "known failure: still water churns at ≈ 0.1 sqrt(gH) away from the aligned lattice (0.11 with mps.surface_pressure)"]
+#[ignore = "known failure: still water churns at ≈ 0.1 sqrt(gH) away from the aligned lattice (0.126 with mps.surface_pressure, 0.140 with the wall layer too)"]
 fn hydrostatic_circle_2d_velocities_stay_small() {
-    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &[SURFACE_PRESSURE]);
+    let mut sim = common::sim2(
+        "cases2d/hydrostatic_circle.ron",
+        &[SURFACE_PRESSURE, WALL_LAYER],
+    );
     let c = Vector::<2>::new(0.2, 0.2);
     let h = measure(
         &mut sim,
@@ -302,12 +322,15 @@ fn hydrostatic_circle_2d_velocities_stay_small() {
 /// mirrors are exact, and the water still churns (0.24 sqrt(gH), time mean
 /// 0.09; 0.43 in this test at the commit that added the surface pressure):
 /// a flat-walled reproducer of the circle's failure. With the surface
-/// pressure at the estimated surface (run here): 0.33.
+/// pressure at the estimated surface: 0.34; with the fill conforming to
+/// the wall as well (run here): 0.24. The fastest particles are then in the
+/// surface layer and at the contact lines, not along the walls below.
 #[test]
-#[ignore = "known failure: still water churns at ≈ 0.3 sqrt(gH) away from the aligned lattice (0.33 with mps.surface_pressure)"]
+#[ignore = "known failure: still water churns at ≈ 0.2 sqrt(gH) away from the aligned lattice (0.34 with mps.surface_pressure, 0.24 with the wall layer too)"]
 fn hydrostatic_turned_box_2d_velocities_stay_small() {
     let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
     sets.push(SURFACE_PRESSURE);
+    sets.push(WALL_LAYER);
     let mut sim = common::sim2("cases2d/hydrostatic_turned_box.ron", &sets);
     let c = Vector::<2>::new(0.3, 0.3);
     let (sin, cos) = 20f64.to_radians().sin_cos();

@@ -450,14 +450,11 @@ pub struct BlockSpec {
     /// With `inside`: make the fill conform to the wall (a layer of
     /// particles half a spacing from it, relaxed into the lattice), so a
     /// wall that does not follow the lattice leaves no gaps that read as
-    /// free surface (`geometry::fill`). Default true; `false` keeps the
-    /// plain lattice cut at half a spacing.
-    #[serde(default = "default_true")]
+    /// free surface (`geometry::fill`). Default false: the plain lattice
+    /// cut at half a spacing (the layer over-packs a sphere's fill by
+    /// ≈ 10 %, so it is not yet the default).
+    #[serde(default)]
     pub wall_layer: bool,
-}
-
-fn default_true() -> bool {
-    true
 }
 
 /// The initial shape of a fluid block's top (see `geometry::surface`).

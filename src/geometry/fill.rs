@@ -14,8 +14,8 @@
 //! along a circle of R = 20 l0 nearly the whole wall row starts with
 //! `n < 0.85 n0` and is flagged free surface deep in the water (124 of 782
 //! particles more than 3 l0 below the top). The water then collapses into
-//! the gaps in the first 0.1 s (0.3 sqrt(gH)). With `wall_layer` (the
-//! default for these fills) the fill conforms to the wall instead:
+//! the gaps in the first 0.1 s (0.3 sqrt(gH)). With `wall_layer` (a fluid
+//! block option, off by default) the fill conforms to the wall instead:
 //!
 //! 1. a **wall layer**: one particle at `l0/2` along the normal of each
 //!    one-sided marker, skipping any closer than `LAYER_GAP` to one
@@ -38,7 +38,7 @@
 //! `n0` in patches (`LATTICE_GAP` trades that against gaps:
 //! 0.6 l0 leaves 67 deep flags, 0.7 l0 122).
 
-use crate::boundary::{Sides, WallMarkers};
+use crate::boundary::{frame_at, Sides, WallMarkers};
 use crate::dim::Vector;
 use crate::geometry::Region;
 use crate::neighbors::CellGrid;
@@ -82,6 +82,10 @@ fn wall_clearance<const D: usize>(
     best.map(|(_, m)| (p - markers.position[m]).dot(&markers.normal[m]))
 }
 
+/// A layer particle is not placed where a lattice point lies closer than
+/// this [l0]: the lattice already fills the wall there (an aligned wall's
+/// lattice row is exactly the layer).
+const COVERED: f64 = 0.5;
 /// Layer particles closer than this to one already placed are skipped [l0].
 const LAYER_GAP: f64 = 0.9;
 /// Lattice points closer than this to a layer particle are dropped [l0]:
@@ -125,9 +129,16 @@ pub fn fill_region<const D: usize>(
             && !obstacles.iter().any(|o| o.contains(p))
             && wall_clearance(p, markers, &grid, reach).is_none_or(|d| d >= min_clearance)
     };
-    let lattice = fill_block(lo, hi, l0).into_iter().filter(|p| keep(p));
+    let lattice: Vec<Vector<D>> = fill_block(lo, hi, l0)
+        .into_iter()
+        .filter(|p| keep(p))
+        .collect();
     if !wall_layer {
-        return lattice.collect();
+        return lattice;
+    }
+    let mut on_lattice = PointSet::new(l0);
+    for p in &lattice {
+        on_lattice.insert(*p);
     }
     let mut layer = PointSet::new(l0);
     for m in 0..markers.len() {
@@ -136,25 +147,21 @@ pub fn fill_region<const D: usize>(
             continue;
         }
         let c = markers.position[m] + markers.normal[m] * (0.5 * l0);
-        if keep(&c) && !layer.any_within(&c, LAYER_GAP * l0) {
+        if keep(&c)
+            && !on_lattice.any_within(&c, COVERED * l0)
+            && !layer.any_within(&c, LAYER_GAP * l0)
+        {
             layer.insert(c);
         }
     }
     let mut out = layer.points.clone();
-    out.extend(lattice.filter(|p| !layer.any_within(p, LATTICE_GAP * l0)));
+    out.extend(
+        lattice
+            .into_iter()
+            .filter(|p| !layer.any_within(p, LATTICE_GAP * l0)),
+    );
     relax(&mut out, markers, &grid, l0, hi[D - 1], &keep);
     out
-}
-
-/// The nearest marker within `reach`, if any.
-fn nearest_marker<const D: usize>(p: &Vector<D>, grid: &CellGrid<D>, reach: f64) -> Option<usize> {
-    let mut best: Option<(f64, usize)> = None;
-    grid.for_each_within(p, reach, |m, _, d2| {
-        if best.is_none_or(|(b, bm)| d2 < b || (d2 == b && m < bm)) {
-            best = Some((d2, m));
-        }
-    });
-    best.map(|(_, m)| m)
 }
 
 /// The relaxation of step 3 (module doc). `keep` is the fill's filter: a
@@ -173,16 +180,15 @@ fn relax<const D: usize>(
     }
     let reach = 2.0 * l0;
     let rc = RELAX_RADIUS * l0;
-    let band = RELAX_BAND * l0;
     let min_clearance = 0.5 * l0;
-    let plane_of = |p: &Vector<D>, within: f64| {
-        nearest_marker(p, grid, within).map(|m| (markers.position[m], markers.normal[m]))
-    };
+    // The solver's mirror planes (corners included), so that what is
+    // relaxed is what the solver will see.
+    let frame = |x: &Vector<D>| frame_at(x, x, markers, grid, reach, 0.5 * rc + l0);
     let movable: Vec<bool> = pts
         .iter()
         .map(|p| {
             top - p[D - 1] > RELAX_TOP_FREEZE * l0
-                && plane_of(p, band).is_some_and(|(m, n)| (p - m).dot(&n) < band)
+                && wall_clearance(p, markers, grid, reach).is_some_and(|d| d < RELAX_BAND * l0)
         })
         .collect();
     let lo = pts.iter().fold(pts[0], |a, p| a.inf(p)) - Vector::<D>::repeat(rc);
@@ -210,22 +216,27 @@ fn relax<const D: usize>(
                         push(-rel);
                     }
                 });
-                // Images across the plane: y's image is within rc of x
-                // exactly when y is within rc of x's image.
-                if let Some((m, n)) = plane_of(&x, reach) {
-                    let reflect = |y: Vector<D>| y - n * (2.0 * (y - m).dot(&n));
-                    let xi = reflect(x);
-                    neighbours.for_each_within(&xi, rc, |_, rel, _| push(x - reflect(xi + rel)));
+                // Images: y's image is within rc of x exactly when y is
+                // within rc of x's preimage (reflections are isometries).
+                if let Some(fr) = frame(&x) {
+                    for mask in 1..=fr.image_count() {
+                        let pre = fr.preimage_point(mask, &x);
+                        neighbours.for_each_within(&pre, rc, |_, rel, _| {
+                            push(x - fr.image_point(mask, &(pre + rel)))
+                        });
+                    }
                 }
                 f * (RELAX_STEP * l0)
             })
             .collect();
         for ((p, d), _) in pts.iter_mut().zip(&moves).zip(&movable).filter(|(_, &m)| m) {
             let mut q = *p + d;
-            if let Some((m, n)) = plane_of(&q, reach) {
-                let c = (q - m).dot(&n);
-                if c < min_clearance {
-                    q += n * (min_clearance - c);
+            if let Some(fr) = frame(&q) {
+                for plane in &fr.planes[..fr.count as usize] {
+                    let c = plane.distance(&q);
+                    if c < min_clearance {
+                        q += plane.normal * (min_clearance - c);
+                    }
                 }
             }
             if keep(&q) {

@@ -1,0 +1,144 @@
+//! The fill of a wall's inside with `wall_layer` (an option,
+//! `geometry::fill`): against a circle and a turned square it leaves no
+//! particle closer than l0/2 to the wall, no pair closer than l0/2, and no
+//! gap along the wall (every point l0/2 from the wall below the top rows
+//! has a particle within 0.6 l0; the plain lattice cut leaves gaps of a
+//! whole spacing); at the first step no particle deep in the water is
+//! flagged free surface; against an aligned box it is the plain lattice.
+
+mod common;
+
+const WALL_LAYER: &str = "fluid_blocks.0.wall_layer=true";
+use mpsbem::case::parse_case;
+use mpsbem::case::setup::Setup;
+use mpsbem::dim::Vector;
+use mpsbem::sim::Simulation;
+
+fn setup2(text: &str) -> Setup<2> {
+    Setup::<2>::from_case(&parse_case(text, "test").expect("case parses")).expect("case sets up")
+}
+
+struct FillFigures {
+    /// Smallest distance of a particle from its nearest marker's plane [l0].
+    clearance: f64,
+    /// Smallest distance between two particles [l0].
+    pair: f64,
+    /// Largest distance from a point l0/2 in front of a marker (below the
+    /// top two rows) to the nearest particle [l0].
+    gap: f64,
+}
+
+fn figures(s: &Setup<2>) -> FillFigures {
+    let (p, m, l0) = (&s.particles.position, &s.markers, s.params.spacing);
+    let mut pair = f64::MAX;
+    for i in 0..p.len() {
+        for j in 0..i {
+            pair = pair.min((p[i] - p[j]).norm());
+        }
+    }
+    let nearest = |x: &Vector<2>| {
+        (0..m.len())
+            .min_by(|&a, &b| {
+                (x - m.position[a])
+                    .norm()
+                    .total_cmp(&(x - m.position[b]).norm())
+            })
+            .expect("markers")
+    };
+    let clearance = p
+        .iter()
+        .map(|x| {
+            let k = nearest(x);
+            (x - m.position[k]).dot(&m.normal[k])
+        })
+        .fold(f64::MAX, f64::min);
+    let top = p.iter().map(|x| x[1]).fold(f64::MIN, f64::max);
+    let gap = (0..m.len())
+        .map(|k| m.position[k] + m.normal[k] * (0.5 * l0))
+        .filter(|c| c[1] < top - 2.0 * l0)
+        .map(|c| p.iter().map(|x| (x - c).norm()).fold(f64::MAX, f64::min))
+        .fold(0.0, f64::max);
+    FillFigures {
+        clearance: clearance / l0,
+        pair: pair / l0,
+        gap: gap / l0,
+    }
+}
+
+/// Particles flagged free surface at the first step more than 3 l0 below
+/// the fill's top.
+fn deep_flags(s: Setup<2>) -> usize {
+    let l0 = s.params.spacing;
+    let mut sim = Simulation::new(s);
+    let top = sim
+        .state
+        .particles
+        .position
+        .iter()
+        .map(|x| x[1])
+        .fold(f64::MIN, f64::max);
+    sim.step().expect("step");
+    let p = &sim.state.particles;
+    p.position
+        .iter()
+        .zip(&p.free_surface)
+        .filter(|(x, &s)| s && top - x[1] > 3.0 * l0)
+        .count()
+}
+
+#[test]
+fn fill_against_a_circle_and_a_turned_square_has_no_gaps() {
+    for case in [
+        "cases2d/hydrostatic_circle.ron",
+        "cases2d/hydrostatic_turned_box.ron",
+    ] {
+        let f = figures(&common::setup2(case, &[WALL_LAYER]));
+        let plain = figures(&common::setup2(case, &[]));
+        println!(
+            "{case}: clearance {:.3} l0, closest pair {:.3} l0, largest gap {:.3} l0 (plain lattice: {:.3}, {:.3}, {:.3})",
+            f.clearance, f.pair, f.gap, plain.clearance, plain.pair, plain.gap
+        );
+        assert!(
+            f.clearance >= 0.5 - 1e-6,
+            "{case}: clearance {}",
+            f.clearance
+        );
+        assert!(f.pair >= 0.5, "{case}: closest pair {} l0", f.pair);
+        assert!(f.gap < 0.6, "{case}: gap {} l0 along the wall", f.gap);
+        // The plain cut does leave the gaps this test is about.
+        assert!(plain.gap > 0.9, "{case}: plain gap {}", plain.gap);
+    }
+}
+
+#[test]
+fn fill_against_a_circle_flags_no_deep_particle() {
+    let case = "cases2d/hydrostatic_circle.ron";
+    let conforming = deep_flags(common::setup2(case, &[WALL_LAYER]));
+    let plain = deep_flags(common::setup2(case, &[]));
+    println!("deep free-surface flags at the first step: {conforming} (plain lattice {plain})");
+    assert_eq!(conforming, 0);
+    assert!(plain > 50, "plain lattice: {plain}");
+}
+
+#[test]
+fn fill_against_an_aligned_box_is_the_plain_lattice() {
+    let text = |layer: bool| {
+        format!(
+            "(dim: 2, spacing: 0.01, walls: [Box(name: \"tank\", min: [0.0, 0.0], max: [0.4, 0.5], open: [Top])],
+              fluid_blocks: [(inside: \"tank\", level: 0.3, wall_layer: {layer})], time: (end: 0.1))"
+        )
+    };
+    let (a, b) = (setup2(&text(true)), setup2(&text(false)));
+    assert_eq!(b.particles.len(), 1200);
+    assert_eq!(a.particles.len(), b.particles.len());
+    // Every particle of the one fill has one of the other within 1e-9 m.
+    let moved: Vec<&Vector<2>> = a
+        .particles
+        .position
+        .iter()
+        .filter(|x| !b.particles.position.iter().any(|y| (*x - y).norm() < 1e-9))
+        .collect();
+    println!("moved: {moved:?}");
+    let worst = moved.len();
+    assert_eq!(worst, 0, "particles moved");
+}
