@@ -18,25 +18,30 @@
 //! block option, off by default) the fill conforms to the wall instead:
 //!
 //! 1. a **wall layer**: one particle at `l0/2` along the normal of each
-//!    one-sided marker, skipping any closer than `LAYER_GAP` to one
-//!    already placed (markers may be finer than `l0`);
+//!    one-sided marker, except where a kept lattice point lies within
+//!    `COVERED` of it (the lattice already fills the wall there: an aligned
+//!    wall's lattice row is exactly the layer, so nothing is added) or a
+//!    layer particle within `LAYER_GAP` (markers may be finer than `l0`);
 //! 2. the lattice points (filtered as above) that are at least
 //!    `LATTICE_GAP` from every layer particle;
 //! 3. a **relaxation** of the particles within `RELAX_BAND` of a wall (and
 //!    more than `RELAX_TOP_FREEZE` below the fill's top, whose open side
 //!    would make them drift up): each step moves a particle by
 //!    `RELAX_STEP · Σ (1 − r/rc)² r̂` over its real neighbours and their
-//!    images across its nearest marker's plane within `rc = RELAX_RADIUS`,
-//!    then puts it back to `l0/2` from the wall if it came closer. On the
-//!    square lattice and on an aligned wall row with its images the sum
-//!    vanishes by symmetry, so an aligned fill is already relaxed; where
-//!    the layer and the lattice meet it spreads the overlap into the gaps.
+//!    mirror images within `rc = RELAX_RADIUS` (the solver's frames,
+//!    corners included), then puts it back to `l0/2` from each of its
+//!    planes if it came closer. On the square lattice and on an aligned
+//!    wall row with its images the sum vanishes by symmetry, so an aligned
+//!    fill does not move (`tests/fill_conforming.rs`); where the layer and
+//!    the lattice meet it spreads the overlap into the gaps.
 //!
-//! Measured at the first step in the circle: no particle deeper than 3 l0
-//! is flagged (124 before), the top stays within 0.01 l0 of the level.
-//! The mean density of the relaxed band comes out a few percent above
-//! `n0` in patches (`LATTICE_GAP` trades that against gaps:
-//! 0.6 l0 leaves 67 deep flags, 0.7 l0 122).
+//! Measured in the circle (`tests/fill_conforming.rs`): no gap larger than
+//! 0.51 l0 along the wall (1.03 l0 plain), no pair closer than 0.69 l0,
+//! and at the first step no particle deeper than 3 l0 flagged (124
+//! plain). The relaxed band is over-packed: patches of `n > 1.05 n0`, 328
+//! particles in a disc of R = 10 l0 that holds π R²/l0² = 314, ≈ 10 % too
+//! many in a sphere; that is why the option is off by default
+//! (`papers/near_wall_flow/`).
 
 use crate::boundary::{frame_at, Sides, WallMarkers};
 use crate::dim::Vector;
