@@ -223,7 +223,8 @@ fn relax<const D: usize>(
                 });
                 // Images: y's image is within rc of x exactly when y is
                 // within rc of x's preimage (reflections are isometries).
-                if let Some(fr) = frame(&x) {
+                if let Some(found) = frame(&x) {
+                    let fr = found.frame();
                     for mask in 1..=fr.image_count() {
                         let pre = fr.preimage_point(mask, &x);
                         neighbours.for_each_within(&pre, rc, |_, rel, _| {
