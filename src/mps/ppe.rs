@@ -57,11 +57,26 @@ impl VelocityTerm {
 pub struct DensitySample {
     /// Number density `n*_i` at the number-density radius.
     pub n: f64,
-    /// Neighbours (real + mirror) within that radius.
-    pub count: usize,
     /// The [`VelocityTerm`] asked for (0 for `None`): `∇·u*`
     /// (`D/n0 Σ (u_j − u_i)·r_ij w/|r_ij|²`) or `Dn*/Dt`.
     pub velocity_term: f64,
+    /// Neighbours (real + mirror) within the number-density radius.
+    pub count: u32,
+    /// Number density at the free-surface test's own radius
+    /// (`MpsParams::surface_kernel`) when that radius is within the walk
+    /// (see [`surface_radius_in_walk`]), else 0. Single precision keeps the
+    /// sample at 24 bytes; it is only compared with `β n0`.
+    pub n_surface: f32,
+}
+
+/// The free-surface test's own radius, when [`density_and_rows`] can sum
+/// its number density in the same walk (it is no larger than the walk's).
+pub fn surface_radius_in_walk<const D: usize>(params: &MpsParams<D>) -> Option<f64> {
+    params
+        .surface_kernel
+        .as_ref()
+        .map(|k| k.re)
+        .filter(|&r| r <= params.kn.re.max(params.kl.re))
 }
 
 /// One walk of every neighbourhood at `x*` within the larger of the two
@@ -82,6 +97,8 @@ pub fn density_and_rows<const D: usize>(
     let (re_n, re_l) = (params.kn.re, params.kl.re);
     let (re_n2, re_l2) = (re_n * re_n, re_l * re_l);
     let reach = re_n.max(re_l);
+    let re_s = surface_radius_in_walk(params);
+    let re_s2 = re_s.map_or(-1.0, |r| r * r);
     let scale = params.laplacian_factor();
     let self_mirror = params.ppe_self_mirror;
     let compress = params.compressibility * params.density / (dt * dt);
@@ -101,12 +118,18 @@ pub fn density_and_rows<const D: usize>(
             let frame = nb.frame(i);
             let mut sample = DensitySample::default();
             let mut row_sum = 0.0;
+            let mut n_surface = 0.0;
             nb.visit(
                 i,
                 reach,
                 #[inline(always)]
                 |q| {
                     let inv_r = inverse_distance(q.r2);
+                    if q.r2 < re_s2 {
+                        if let Some(r) = re_s {
+                            n_surface += weight_of_inverse(inv_r, r);
+                        }
+                    }
                     if q.r2 < re_n2 {
                         let w = weight_of_inverse(inv_r, re_n);
                         sample.n += w;
@@ -142,6 +165,7 @@ pub fn density_and_rows<const D: usize>(
             );
             cols.push(i as u32);
             vals.push(row_sum + compress);
+            sample.n_surface = n_surface as f32;
             sample
         },
     )

@@ -25,9 +25,15 @@
 //! Mirrors enter `C` like real neighbours, so a wall does not look like a
 //! void to be filled. Near the free surface the concentration gradient
 //! points into the fluid and a shift along it would push particles out
-//! through the surface: there (surface particles, and any particle whose
-//! support is truncated, `C < 0.98`) only the tangential part is kept
-//! (Lind et al. 2012, §3.2). The shift is scaled by the particle's speed
+//! through the surface, so there (surface particles, and any particle
+//! whose support is truncated, `C < 0.98`) particles are not shifted.
+//! Lind et al. (2012, §3.2) keep the part tangential to the surface
+//! instead; that needs a surface normal other than `∇C` (the tangential
+//! part of `∇C` along itself is zero), and with one (the sum of unit
+//! vectors to the neighbours) the tangential part of `∇C` is dominated by
+//! the small angle between the two estimates times `|∇C| ~ 1/l0` at a cut
+//! support: at A = 10 it churned the standing wave at 0.2–0.7 sqrt(gh)
+//! within 2 s (L/l0 = 50), against 0.06 without. The shift is scaled by the particle's speed
 //! relative to its neighbours, so water at rest or in rigid motion is left
 //! exactly where it is, and capped at
 //! 0.1 l0 per step so that a splash with few neighbours is not thrown.
@@ -134,14 +140,10 @@ impl Shifting {
         l0: f64,
         surface: bool,
     ) -> Vector<D> {
-        let mut d = -grad_c * (self.coefficient * l0 * speed * dt);
         if surface || c < 0.98 {
-            let norm = grad_c.norm();
-            if norm > 0.0 {
-                let n = grad_c / norm;
-                d -= n * d.dot(&n);
-            }
+            return Vector::<D>::zeros();
         }
+        let mut d = -grad_c * (self.coefficient * l0 * speed * dt);
         let cap = 0.1 * l0;
         let len = d.norm();
         if len > cap {

@@ -184,12 +184,14 @@ pub fn advance_with<const D: usize>(
     let (mut a, samples) =
         ppe::density_and_rows(storage, &nb, params, &state.particles.velocity, term, dt)
             .map_err(|e| StepFailure::Matrix(e.to_string()))?;
+    let surface_in_walk = ppe::surface_radius_in_walk(params).is_some();
     let mut surface: Vec<bool> = samples
         .par_iter()
         .enumerate()
         .map(|(i, s)| {
             let low_density = match &params.surface_kernel {
                 None => s.n < params.surface_beta * n0,
+                Some(ks) if surface_in_walk => (s.n_surface as f64) < params.surface_beta * ks.n0,
                 Some(ks) => number_density(&nb, i, ks.re).0 < params.surface_beta * ks.n0,
             };
             match params.surface_count {
