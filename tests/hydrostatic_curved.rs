@@ -289,16 +289,20 @@ const WALL_LAYER: &str = "fluid_blocks.0.wall_layer=true";
 /// surface pressure at the estimated surface (run here): 0.111 against
 /// 0.141 without it, with the defaults; 0.284 against 0.283 with the
 /// still-water options. With the fill conforming to the wall as well
-/// (`WALL_LAYER`, run here): 0.140 against 0.126 without it; the wall rows
-/// no longer collapse into the fill's gaps (0.05 sqrt(gH) at 0.1 s against
-/// 0.32), but the defaults' own churn (0.11 in the aligned box) remains.
+/// (`WALL_LAYER`): 0.140 against 0.126 without it, with the defaults; the
+/// wall rows no longer collapse into the fill's gaps (0.05 sqrt(gH) at
+/// 0.1 s against 0.32), but the defaults' own churn (0.11 in the aligned
+/// box) remains. The best measured, run here: the still-water options
+/// with the wall layer and P = 0 at the centres, 0.035 sqrt(gH) (every
+/// depth band −2.0 % of ρgH, the centres' −l0/(2H) offset, dP/dz = 1.000
+/// ρg); adding the surface pressure: 0.33; the surface test at 2.1 l0
+/// instead: 0.058; the still-water options without the layer: 0.26.
 #[test]
-#[ignore = "known failure: still water churns at ≈ 0.1 sqrt(gH) away from the aligned lattice (0.126 with mps.surface_pressure, 0.140 with the wall layer too)"]
+#[ignore = "known failure: still water churns at 0.035 sqrt(gH) in the circle with the still-water options and the wall layer (0.14 with the defaults)"]
 fn hydrostatic_circle_2d_velocities_stay_small() {
-    let mut sim = common::sim2(
-        "cases2d/hydrostatic_circle.ron",
-        &[SURFACE_PRESSURE, WALL_LAYER],
-    );
+    let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
+    sets.push(WALL_LAYER);
+    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &sets);
     let c = Vector::<2>::new(0.2, 0.2);
     let h = measure(
         &mut sim,
@@ -323,13 +327,13 @@ fn hydrostatic_circle_2d_velocities_stay_small() {
 /// 0.09; 0.43 in this test at the commit that added the surface pressure):
 /// a flat-walled reproducer of the circle's failure. With the surface
 /// pressure at the estimated surface: 0.34; with the fill conforming to
-/// the wall as well (run here): 0.24. The fastest particles are then in the
+/// the wall as well: 0.24; with the wall layer and without the surface
+/// pressure (run here): 0.15. The fastest particles are then in the
 /// surface layer and at the contact lines, not along the walls below.
 #[test]
-#[ignore = "known failure: still water churns at ≈ 0.2 sqrt(gH) away from the aligned lattice (0.34 with mps.surface_pressure, 0.24 with the wall layer too)"]
+#[ignore = "known failure: still water churns at 0.15 sqrt(gH) in the turned square with the still-water options and the wall layer"]
 fn hydrostatic_turned_box_2d_velocities_stay_small() {
     let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
-    sets.push(SURFACE_PRESSURE);
     sets.push(WALL_LAYER);
     let mut sim = common::sim2("cases2d/hydrostatic_turned_box.ron", &sets);
     let c = Vector::<2>::new(0.3, 0.3);
