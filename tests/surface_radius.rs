@@ -6,7 +6,22 @@ mod common;
 
 use mpsbem::linalg::csr::CsrMatrix;
 use mpsbem::mps::operators::number_density;
-use mpsbem::mps::ppe::{density_and_rows, surface_radius_in_walk, VelocityTerm};
+use mpsbem::mps::ppe::{density_and_rows, surface_radius_in_walk, DensitySample, VelocityTerm};
+use mpsbem::sim::Simulation;
+
+/// The density walk's samples on the initial arrangement.
+fn samples_at_start(sim: &Simulation<2>) -> Vec<DensitySample> {
+    density_and_rows(
+        CsrMatrix::zeros(0, 0),
+        &sim.state.neighborhood(),
+        &sim.params,
+        &sim.state.particles.velocity,
+        VelocityTerm::None,
+        1e-3,
+    )
+    .expect("rows")
+    .1
+}
 
 /// The walk's surface density equals a separate walk at that radius, on
 /// the initial lattice of the hydrostatic tank (walls, corners, surface):
@@ -20,15 +35,7 @@ fn surface_density_in_the_walk_matches_a_separate_walk() {
     let ks = sim.params.surface_kernel.as_ref().expect("surface kernel");
     assert!(surface_radius_in_walk(&sim.params).is_some());
     let nb = sim.state.neighborhood();
-    let (_, samples) = density_and_rows(
-        CsrMatrix::zeros(0, 0),
-        &nb,
-        &sim.params,
-        &sim.state.particles.velocity,
-        VelocityTerm::None,
-        1e-3,
-    )
-    .expect("rows");
+    let samples = samples_at_start(&sim);
     for (i, s) in samples.iter().enumerate() {
         let separate = number_density(&nb, i, ks.re).0;
         assert!(
@@ -50,16 +57,7 @@ fn surface_radius_decides_how_many_rows_are_surface() {
         (&["spacing=0.02", "mps.surface_radius=2.1"][..], 1),
     ] {
         let sim = common::sim2("cases2d/hydrostatic.ron", sets);
-        let nb = sim.state.neighborhood();
-        let (_, samples) = density_and_rows(
-            CsrMatrix::zeros(0, 0),
-            &nb,
-            &sim.params,
-            &sim.state.particles.velocity,
-            VelocityTerm::None,
-            1e-3,
-        )
-        .expect("rows");
+        let samples = samples_at_start(&sim);
         let beta = sim.params.surface_beta;
         let pos = &sim.state.particles.position;
         let top = pos.iter().map(|x| x[1]).fold(f64::MIN, f64::max);

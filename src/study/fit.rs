@@ -328,14 +328,7 @@ pub fn gauge_signal(gauges: &[Vec<f64>], opposite: &[Vec<f64>]) -> Result<Vec<f6
 mod tests {
     use super::*;
 
-    /// Deterministic pseudo-random numbers, uniform in [−1, 1].
-    fn uniform(k: usize) -> f64 {
-        let mut z = (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
-        z ^= z >> 31;
-        z = z.wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z ^= z >> 29;
-        (z % 2_000_001) as f64 / 1_000_000.0 - 1.0
-    }
+    use crate::study::test_uniform as uniform;
 
     const T: f64 = 1.1818;
     const A: f64 = 0.01;

@@ -231,14 +231,7 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    /// A small deterministic pseudo-random sequence in [−1, 1] (noise).
-    fn noise(k: usize) -> f64 {
-        let mut z = (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
-        z ^= z >> 31;
-        z = z.wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z ^= z >> 29;
-        (z % 2_000_001) as f64 / 1_000_000.0 - 1.0
-    }
+    use crate::study::test_uniform as noise;
 
     /// A decaying cosine `h + a e^{−t/τ} cos(2π t/T)` sampled every `dt`,
     /// plus noise of `eps` (relative to a).

@@ -21,3 +21,15 @@ pub mod variants;
 pub use load::{load_study, LoadedStudy};
 pub use run::{run_variants, Row, RunOptions};
 pub use schema::{MetricSpec, Study};
+
+/// Deterministic pseudo-random numbers, uniform in [−1, 1], for the
+/// metric and fit tests' synthetic noise (a fixed sequence, so a test
+/// cannot pass on one run and fail on the next).
+#[cfg(test)]
+pub(crate) fn test_uniform(k: usize) -> f64 {
+    let mut z = (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
+    z ^= z >> 31;
+    z = z.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z ^= z >> 29;
+    (z % 2_000_001) as f64 / 1_000_000.0 - 1.0
+}
