@@ -1,14 +1,14 @@
 //! Cell-list neighbour search over D dimensions.
 //!
 //! Particles are binned into cubic cells by a counting sort (deterministic,
-//! O(N)). A query of radius r visits the `(2k+1)^D` cells around a point,
-//! `k = ⌈r / cell⌉`; along the first axis those cells are adjacent, so their
-//! particles form one contiguous run of the sorted index and a query reads
-//! `(2k+1)^(D−1)` runs. The solver uses cells of half the largest radius:
-//! in 3D a radius-3.1 query then checks ≈ 470 candidates instead of ≈ 800
-//! with cells of the full radius, and a radius-2.1 query ≈ 470 instead of
-//! ≈ 800 too, while the collision model's short radius checks only the
-//! 27 nearest cells. No neighbour lists are stored: operators re-walk the
+//! O(N)). A query of radius r visits the cells of the box `p ± r`; along
+//! the first axis those cells are adjacent, so their particles form one
+//! contiguous run of the sorted index and a query reads one run per row of
+//! cells. The solver uses cells of half the largest radius: in 3D a
+//! radius-3.1 query then checks ≈ 470 candidates instead of ≈ 800 with
+//! cells of the full radius, a radius-2.1 query ≈ 190 (3.7 cells per axis
+//! on average) and the collision model's short radius ≈ 35. No neighbour
+//! lists are stored: operators re-walk the
 //! cells, which costs a few distance checks but saves the memory of a list
 //! (≈ 40–120 entries per particle) and is what keeps the per-particle memory
 //! within budget.
@@ -113,8 +113,7 @@ impl<const D: usize> CellGrid<D> {
     }
 
     /// Calls `f(j, x_j − p, |x_j − p|²)` for every particle j with
-    /// `|x_j − p| < radius`, visiting the `(2k+1)^D` cells around `p` with
-    /// `k = ⌈radius / cell⌉`.
+    /// `|x_j − p| < radius`, in the order of the sorted index.
     #[inline]
     pub fn for_each_within(
         &self,
@@ -123,52 +122,82 @@ impl<const D: usize> CellGrid<D> {
         mut f: impl FnMut(usize, Vector<D>, f64),
     ) {
         let r2 = radius * radius;
-        let c = self.coords(p);
-        let reach = ceil_cells(radius * self.inv_cell).max(1);
-        let width = 2 * reach + 1;
-        // Iterate the width^(D-1) rows of cells (all axes but the first), and
-        // in each row the contiguous run of cells along the first axis.
-        let rows = width.pow((D - 1) as u32);
-        let x_lo = c[0].saturating_sub(reach);
-        let x_hi = (c[0] + reach).min(self.dims[0] - 1);
-        for row in 0..rows {
-            let mut cc = c;
-            let mut rest = row;
-            let mut valid = true;
-            #[allow(clippy::needless_range_loop)] // k walks two arrays of length D in step
-            for k in 1..D {
-                let off = (rest % width) as i64 - reach as i64;
-                rest /= width;
-                let v = cc[k] as i64 + off;
-                if v < 0 || v >= self.dims[k] as i64 {
-                    valid = false;
-                    break;
-                }
-                cc[k] = v as usize;
-            }
-            if !valid {
-                continue;
-            }
-            cc[0] = x_lo;
-            let start = self.cell_start[self.linear(&cc)] as usize;
-            cc[0] = x_hi;
-            let end = self.cell_start[self.linear(&cc) + 1] as usize;
-            for s in start..end {
+        self.for_each_run(p, radius, |run| {
+            for s in run {
                 let d = self.sorted_pos[s] - p;
                 let d2 = d.norm_squared();
                 if d2 < r2 {
                     f(self.sorted[s] as usize, d, d2);
                 }
             }
+            true
+        });
+    }
+
+    /// True when some particle lies within `radius` of `p`: the first hit
+    /// ends the search (a near-wall test needs no count).
+    pub fn any_within(&self, p: &Vector<D>, radius: f64) -> bool {
+        let r2 = radius * radius;
+        let mut found = false;
+        self.for_each_run(p, radius, |run| {
+            found = run
+                .into_iter()
+                .any(|s| (self.sorted_pos[s] - p).norm_squared() < r2);
+            !found
+        });
+        found
+    }
+
+    /// Calls `run` with the sorted-index range of every row of cells (all
+    /// axes but the first fixed, a contiguous run of cells along the
+    /// first) that can hold a point within `radius` of `p`, rows in
+    /// increasing cell order, until `run` returns false.
+    ///
+    /// The cells are those of the bounding box `p ± radius` on each axis,
+    /// not the whole `(2k+1)^D` block around `p`'s cell: with cells of
+    /// half the largest radius a query at the Laplacian radius (2.1 of
+    /// 3.1) then reads on average 3.7 cells per axis instead of 5, and the
+    /// collision radius 2.1 instead of 3. The skipped cells hold no point
+    /// within `radius` (cell coordinates are monotone in the position, and
+    /// the box is padded by a millionth of a cell against the rounding of
+    /// `p ± radius`), and the visited ones keep their order, so every
+    /// caller sees the same neighbours in the same order as from the full
+    /// block.
+    #[inline(always)]
+    fn for_each_run(
+        &self,
+        p: &Vector<D>,
+        radius: f64,
+        mut run: impl FnMut(std::ops::Range<usize>) -> bool,
+    ) {
+        let pad = Vector::<D>::repeat(radius + 1e-6 / self.inv_cell);
+        let lo = self.coords(&(p - pad));
+        let hi = self.coords(&(p + pad));
+        let span = hi[0] - lo[0];
+        let mut cc = lo;
+        loop {
+            let first = self.linear(&cc);
+            let start = self.cell_start[first] as usize;
+            let end = self.cell_start[first + span + 1] as usize;
+            if !run(start..end) {
+                return;
+            }
+            // Next row: an odometer over axes 1..D, axis 1 fastest (the
+            // order of the linear cell index).
+            let mut k = 1;
+            loop {
+                if k == D {
+                    return;
+                }
+                if cc[k] < hi[k] {
+                    cc[k] += 1;
+                    break;
+                }
+                cc[k] = lo[k];
+                k += 1;
+            }
         }
     }
-}
-
-/// `⌈t⌉` for `t ≥ 0` without the libm call (see `coords`).
-#[inline]
-fn ceil_cells(t: f64) -> usize {
-    let k = t as usize;
-    k + ((k as f64) < t) as usize
 }
 
 #[cfg(test)]

@@ -193,12 +193,17 @@ impl CsrMatrix {
             return Err(LinalgError::TooLarge(n_cols));
         }
         let CsrMatrix {
+            n_rows: stored_rows,
             mut row_ptr,
             mut col_idx,
             mut values,
             mut diag_lo,
             ..
         } = storage;
+        // Entries per row of the reused matrix (the previous step's): each
+        // block's buffers start at that size instead of growing by
+        // doubling, which copied every block's entries about twice more.
+        let per_row = col_idx.capacity().div_ceil(stored_rows.max(1));
         row_ptr.clear();
         col_idx.clear();
         values.clear();
@@ -214,8 +219,8 @@ impl CsrMatrix {
             let hi = (lo + ROW_BLOCK).min(n_rows);
             let mut blk = Block {
                 lens: Vec::with_capacity(hi - lo),
-                cols: Vec::new(),
-                vals: Vec::new(),
+                cols: Vec::with_capacity((hi - lo) * per_row),
+                vals: Vec::with_capacity((hi - lo) * per_row),
                 lo: Vec::with_capacity(hi - lo),
                 out: Vec::with_capacity(hi - lo),
             };

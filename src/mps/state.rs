@@ -105,11 +105,7 @@ impl<const D: usize> State<D> {
         let mg = &self.marker_grid;
         let near: Vec<u32> = (0..pos.len() as u32)
             .into_par_iter()
-            .filter(|&i| {
-                let mut any = false;
-                mg.for_each_within(&pos[i as usize], reach, |_, _, _| any = true);
-                any
-            })
+            .filter(|&i| mg.any_within(&pos[i as usize], reach))
             .collect();
         let markers = &self.markers;
         let side_ref = if self.side_reference.len() == pos.len() {
