@@ -258,16 +258,22 @@ fn hydrostatic_sphere_3d_pressure_matches_depth() {
 }
 
 /// The still-water options with the free-surface pressure extrapolated to
-/// the estimated surface (`mps.surface_pressure`, `mps::free_surface`):
-/// without it, `P = 0` at the surface particles' centres, l0/2 and more
-/// below the surface, and this tank reads dP/dz = 1.053 ρg (band errors
-/// down to −2.3 % of ρgH); with it 0.989 ρg and every band within 0.9 %.
-/// The bound is the module's 3 %, and the fit's: the pressure must follow
-/// depth from the measured top.
+/// the estimated surface (`mps.surface_pressure`, `mps::free_surface`), on
+/// the fill conforming to the wall (`WALL_LAYER`): every band +0.9…+1.4 %
+/// of ρgH and dP/dz = 0.998–1.001 ρg over PPE tolerances 5e-7…2e-6; with
+/// the still-water options and the layer but P = 0 at the centres, every
+/// band reads −2.0 % (`hydrostatic_circle_2d_velocities_stay_small`).
+/// Without the layer the water sinks 0.5–1 l0 into the fill's gaps along
+/// the wall and churns, and the same measurement is chaotic: dP/dz from
+/// 0.960 to 1.053 ρg as the tolerance goes from 1e-6 to 5e-7 or 2e-6, so
+/// it could not be a test of the surface condition. The bound is the
+/// module's 3 %, and the fit's: the pressure must follow depth from the
+/// measured top.
 #[test]
 fn hydrostatic_circle_2d_surface_pressure_matches_depth() {
     let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
     sets.push(SURFACE_PRESSURE);
+    sets.push(WALL_LAYER);
     check_circle_2d("2D circle, surface pressure", &sets);
 }
 

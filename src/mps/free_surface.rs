@@ -52,8 +52,10 @@
 //!    then lags the solution (`papers/near_wall_flow/`).
 //!
 //! Measured (`papers/near_wall_flow/`): the hydrostatic pressure of the
-//! circular tank with the still-water options goes from dP/dz = 1.053 ρg
-//! to 0.989 ρg; the spurious flow is not reduced much (the deep flagged
+//! circular tank with the still-water options on the fill with the wall
+//! layer goes from every depth band −2.0 % of ρgH (`P = 0` at the
+//! centres) to +0.9…+1.4 %, dP/dz = 0.998–1.001 ρg (1.053 → 0.989 on the
+//! plain fill, where the measurement is chaotic); the spurious flow is not reduced much (the deep flagged
 //! particles in the fill's gaps get a normal pointing at the wall, so
 //! their `−ρ g·n̂ d` is near zero, as with `P = 0`).
 
