@@ -20,6 +20,19 @@ pub struct Neighbor<const D: usize> {
     pub image: u8,
 }
 
+impl<const D: usize> Neighbor<D> {
+    /// This member's velocity as `i` sees it: an image carries its
+    /// particle's velocity reflected across the planes it is mirrored in
+    /// (`frame` is `i`'s).
+    #[inline(always)]
+    pub fn velocity(&self, frame: Option<Frame<'_, D>>, velocity: &[Vector<D>]) -> Vector<D> {
+        match (self.image, frame) {
+            (0, _) | (_, None) => velocity[self.j],
+            (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[self.j]),
+        }
+    }
+}
+
 /// Everything needed to walk neighbourhoods at one set of positions.
 #[derive(Clone, Copy)]
 pub struct Neighborhood<'a, const D: usize> {

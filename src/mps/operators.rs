@@ -174,10 +174,7 @@ pub fn velocity_laplacian_sum<const D: usize>(
         re,
         #[inline(always)]
         |q| {
-            let uj = match (q.image, frame) {
-                (0, _) | (_, None) => velocity[q.j],
-                (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
-            };
+            let uj = q.velocity(frame, velocity);
             s += (uj - ui) * weight(q.r2.sqrt(), re);
         },
     );

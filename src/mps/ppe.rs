@@ -135,10 +135,7 @@ pub fn density_and_rows<const D: usize>(
                         sample.n += w;
                         sample.count += 1;
                         if term != VelocityTerm::None {
-                            let uj = match (q.image, frame) {
-                                (0, _) | (_, None) => velocity[q.j],
-                                (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
-                            };
+                            let uj = q.velocity(frame, velocity);
                             let du = uj - velocity[i];
                             sample.velocity_term += match term {
                                 VelocityTerm::Divergence => {

@@ -114,10 +114,7 @@ impl Shifting {
                 c += w;
                 // ∂W(|x_i − x_j|)/∂x_i = W'(r) (x_i − x_j)/r = −W'(r) rel/r.
                 g -= q.rel * (wendland_slope(r, self.support) / r);
-                let uj = match (q.image, frame) {
-                    (0, _) | (_, None) => velocity[q.j],
-                    (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
-                };
+                let uj = q.velocity(frame, velocity);
                 mean_u += uj * w;
             },
         );

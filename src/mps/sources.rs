@@ -47,10 +47,7 @@ pub fn density_and_rate<const D: usize>(
         re,
         #[inline(always)]
         |q| {
-            let uj = match (q.image, frame) {
-                (0, _) | (_, None) => velocity[q.j],
-                (mask, Some(f)) => f.image_velocity(mask as usize, &velocity[q.j]),
-            };
+            let uj = q.velocity(frame, velocity);
             let r = q.r2.sqrt();
             n += weight(r, re);
             count += 1;

@@ -506,10 +506,7 @@ fn collide<const D: usize>(state: &mut State<D>, distance: f64, restitution: f64
                 distance,
                 #[inline(always)]
                 |q| {
-                    let uj = match (q.image, frame) {
-                        (0, _) | (_, None) => vel[q.j],
-                        (mask, Some(f)) => f.image_velocity(mask as usize, &vel[q.j]),
-                    };
+                    let uj = q.velocity(frame, vel);
                     let n = q.rel / q.r2.sqrt();
                     let approach = (uj - vel[i]).dot(&n);
                     if approach < 0.0 {
