@@ -185,6 +185,53 @@ fn dam_break_2d_on_two_and_three_ranks_matches_serial() {
     ranks_match_serial("2D", &reference, setup, steps, scales_2d());
 }
 
+/// The options whose ghost values a rank must take from their owners by
+/// other routes than the default step's: pressure smoothing (a ghost's
+/// smoothed pressure averages a neighbourhood cut at the halo's edge, and
+/// the next pass and the gradient read it), shifting, the symmetric
+/// gradient's local minima, the surface condition at the estimated surface
+/// (surface points and pressures), the collision model at the corrected
+/// gradient's distance, and the free-surface test at its own radius.
+///
+/// A stale ghost here is diluted by averaging (one missed exchange of the
+/// smoothed pressure moved the fields by 1e-5 of their scales), below the
+/// default test's 1e-4, so this one solves to 1e-13: ε = 2 · 1e-13 · 3·10³
+/// per step (module docs), 6e-8 after 100 steps, the bound asserted.
+#[test]
+fn dam_break_2d_options_on_two_and_three_ranks_match_serial() {
+    const SETS: &[&str] = &[
+        "solver.rel_tol=1e-13",
+        "solver.max_iter=2000",
+        "mps.pressure_smoothing=Some((passes: 2, weight: 0.5))",
+        "mps.shifting=Some(5.0)",
+        "mps.gradient=Symmetric",
+        "mps.surface_pressure=Some((max_depth: 2.0))",
+        "mps.collision=Some((distance: 0.5, restitution: 0.2))",
+        "mps.surface_radius=Some(2.1)",
+    ];
+    let steps = 100;
+    let (l0, u0, p0) = scales_2d();
+    let reference = serial(&mut common::sim2(DAM_2D, SETS), steps);
+    for ranks in [2, 3] {
+        let (f, moved, _, exceeded) = ranked(|| common::setup2(DAM_2D, SETS), ranks, steps, None);
+        let (dx, du, dp) = differences(&reference, &f);
+        let (dx, du, dp) = (dx / l0, du / u0, dp / p0);
+        println!(
+            "2D options, {ranks} ranks, {steps} steps: |dx| {dx:.2e} l0, |du| {du:.2e} sqrt(gH), |dp| {dp:.2e} rho g H; {moved} migrations"
+        );
+        assert_eq!(exceeded, 0, "halo margin exceeded");
+        assert!(
+            moved > 0,
+            "{ranks} ranks: no migration: the test shows nothing"
+        );
+        let bound = 6e-8;
+        assert!(
+            dx < bound && du < bound && dp < bound,
+            "{ranks} ranks: fields differ by {dx:.2e} l0, {du:.2e} sqrt(gH), {dp:.2e} rho g H (bound {bound:.0e})"
+        );
+    }
+}
+
 /// N ε for N = 150 steps (see the module docs).
 const BOUND: f64 = 1e-4;
 

@@ -18,6 +18,7 @@ fn samples_at_start(sim: &Simulation<2>) -> Vec<DensitySample> {
         &sim.state.particles.velocity,
         VelocityTerm::None,
         1e-3,
+        sim.state.particles.len(),
     )
     .expect("rows")
     .1

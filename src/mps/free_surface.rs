@@ -356,7 +356,10 @@ pub fn covered_pressure<const D: usize>(
 /// over surface `j` for the other rows, and `b_i = P_i` for surface rows.
 /// `values` is zero off the surface.
 pub fn fold_dirichlet(a: &CsrMatrix, surface: &[bool], values: &[f64], b: &mut [f64]) {
-    b.par_iter_mut().enumerate().for_each(|(i, bi)| {
+    // Entries past the matrix's rows (ghosts on a rank of several) are
+    // dropped by the solve.
+    let rows = a.n_rows.min(b.len());
+    b[..rows].par_iter_mut().enumerate().for_each(|(i, bi)| {
         if surface[i] {
             *bi = values[i];
         } else {

@@ -85,6 +85,11 @@ pub fn surface_radius_in_walk<const D: usize>(params: &MpsParams<D>) -> Option<f
 /// Laplacian radius. Rows are complete (no free-surface treatment yet):
 /// pass them to [`apply_surface`]. `storage` is a matrix whose arrays are
 /// reused for the result (the previous step's, or [`CsrMatrix::zeros`]).
+///
+/// Only the first `rows` particles are walked (the owned ones on a rank of
+/// several; all of them on one): the result is `rows` samples and a
+/// `rows × n` matrix whose columns still reach every particle, ghosts
+/// included.
 pub fn density_and_rows<const D: usize>(
     storage: CsrMatrix,
     nb: &Neighborhood<D>,
@@ -92,6 +97,7 @@ pub fn density_and_rows<const D: usize>(
     velocity: &[Vector<D>],
     term: VelocityTerm,
     dt: f64,
+    rows: usize,
 ) -> Result<(CsrMatrix, Vec<DensitySample>), LinalgError> {
     let n = nb.pos.len();
     let (re_n, re_l) = (params.kn.re, params.kl.re);
@@ -110,7 +116,7 @@ pub fn density_and_rows<const D: usize>(
     // part whatever the entries' single-precision rounding (`linalg::csr`).
     CsrMatrix::build(
         storage,
-        n,
+        rows.min(n),
         n,
         RowForm::RowSum,
         || (),

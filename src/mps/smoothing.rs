@@ -35,7 +35,11 @@ pub struct PressureSmoothing {
 impl PressureSmoothing {
     /// Smooths `pressure` in place (`surface` particles are left alone).
     /// `mirror_rho_g = Some((ρ g, ρ))` gives images hydrostatically
-    /// consistent pressures (see `operators::gradient`).
+    /// consistent pressures (see `operators::gradient`). Only the first
+    /// `owned` entries are smoothed; `refresh` is called after every pass
+    /// to give the others (ghosts on a rank of several) their owners'
+    /// values before the next pass reads them.
+    #[allow(clippy::too_many_arguments)]
     pub fn apply<const D: usize>(
         &self,
         nb: &Neighborhood<D>,
@@ -43,10 +47,12 @@ impl PressureSmoothing {
         pressure: &mut Vec<f64>,
         surface: &[bool],
         mirror_rho_g: Option<(&Vector<D>, f64)>,
+        owned: usize,
+        mut refresh: impl FnMut(&mut [f64]),
     ) {
         for _ in 0..self.passes {
             let old = &*pressure;
-            let new: Vec<f64> = (0..old.len())
+            let mut new: Vec<f64> = (0..owned)
                 .into_par_iter()
                 .map(|i| {
                     if surface[i] {
@@ -59,6 +65,8 @@ impl PressureSmoothing {
                     }
                 })
                 .collect();
+            new.extend_from_slice(&old[owned..]);
+            refresh(&mut new);
             *pressure = new;
         }
     }
@@ -137,7 +145,7 @@ mod tests {
             passes: 3,
             weight: 1.0,
         };
-        smoothing.apply(&nb, re, &mut p, &surface, None);
+        smoothing.apply(&nb, re, &mut p, &surface, None, pos.len(), |_| {});
         let inner = 3.0 * re + l0;
         let mut worst = 0.0f64;
         let scale = 1000.0 * 9.81 * h;
@@ -154,7 +162,7 @@ mod tests {
         // And a field with curvature is changed (the test can fail).
         let mut q: Vec<f64> = pos.iter().map(|x| (x[0] * 40.0).sin() * 1e3).collect();
         let before = q.clone();
-        smoothing.apply(&nb, re, &mut q, &surface, None);
+        smoothing.apply(&nb, re, &mut q, &surface, None, pos.len(), |_| {});
         let changed = q.iter().zip(&before).any(|(a, b)| (a - b).abs() > 1.0);
         assert!(changed);
     }

@@ -124,6 +124,8 @@ pub fn advance_with<const D: usize>(
 ) -> Result<StepStats, StepFailure> {
     let mut stats = StepStats::default();
     let mut t = Instant::now();
+    let total = state.particles.len();
+    let owned = ex.owned(total);
 
     // 1. Explicit viscosity and gravity at xⁿ.
     let nb = state.neighborhood();
@@ -138,13 +140,10 @@ pub fn advance_with<const D: usize>(
     let g = params.gravity;
     let vel = &state.particles.velocity;
     let u_star: Vec<Vector<D>> = if visc > 0.0 {
-        (0..vel.len())
-            .into_par_iter()
-            .map(|i| {
-                let lap = velocity_laplacian_sum(&nb, i, params.kl.re, vel);
-                vel[i] + (lap * visc + g) * dt
-            })
-            .collect()
+        owned_walk(owned, total, Vector::<D>::zeros(), |i| {
+            let lap = velocity_laplacian_sum(&nb, i, params.kl.re, vel);
+            vel[i] + (lap * visc + g) * dt
+        })
     } else {
         vel.par_iter().map(|u| u + g * dt).collect()
     };
@@ -164,7 +163,7 @@ pub fn advance_with<const D: usize>(
 
     // 2. Collisions at x*.
     if let Some(c) = params.collision {
-        collide(state, c.distance, c.restitution, dt);
+        collide(state, c.distance, c.restitution, dt, owned);
         ex.vectors(comm, &mut state.particles.velocity);
         ex.vectors(comm, &mut state.particles.position);
         stats.times.explicit += elapsed(&mut t);
@@ -181,10 +180,18 @@ pub fn advance_with<const D: usize>(
     let (n0, count0) = (params.kn.n0, params.kn.count0 as f64);
     let term = ppe::VelocityTerm::of(params.source);
     let storage = solver.release_matrix();
-    let (mut a, samples) =
-        ppe::density_and_rows(storage, &nb, params, &state.particles.velocity, term, dt)
-            .map_err(|e| StepFailure::Matrix(e.to_string()))?;
+    let (mut a, samples) = ppe::density_and_rows(
+        storage,
+        &nb,
+        params,
+        &state.particles.velocity,
+        term,
+        dt,
+        owned,
+    )
+    .map_err(|e| StepFailure::Matrix(e.to_string()))?;
     let surface_in_walk = ppe::surface_radius_in_walk(params).is_some();
+    // Ghosts' flags and densities come from their owners.
     let mut surface: Vec<bool> = samples
         .par_iter()
         .enumerate()
@@ -199,18 +206,20 @@ pub fn advance_with<const D: usize>(
                 None => low_density,
             }
         })
+        .chain(rayon::iter::repeat_n(false, total - owned))
         .collect();
-    let n_star: Vec<f64> = samples.iter().map(|s| s.n).collect();
+    ex.flags(comm, &mut surface);
+    let mut n_star: Vec<f64> = samples.iter().map(|s| s.n).collect();
+    n_star.resize(total, 0.0);
+    ex.scalars(comm, &mut n_star);
     // The surface condition at the estimated surface, if asked for: the
     // scan test clears some flags, the others get a surface point.
     let (normals, mut points, covered) = match &params.surface_pressure {
         None => (Vec::new(), Vec::new(), Vec::new()),
-        Some(sp) => surface_points(sp, &nb, params, &n_star, &surface),
+        Some(sp) => surface_points(sp, &nb, params, &n_star, &surface, owned),
     };
-    // Ghosts take their owner's flags and surface points (their own
-    // neighbourhoods are cut at the halo edge); rows are cut to the
-    // surface only after that.
-    ex.flags(comm, &mut surface);
+    // Ghosts take their owner's surface points (their own neighbourhoods
+    // are cut at the halo edge).
     let dirichlet = match &params.surface_pressure {
         None => Vec::new(),
         Some(sp) => {
@@ -228,17 +237,21 @@ pub fn advance_with<const D: usize>(
                 covered: &covered,
                 previous: &state.particles.pressure,
             };
-            let mut values = surface_pressures(sp, &nb, params, &lines, &surface);
+            let mut values = surface_pressures(sp, &nb, params, &lines, &surface, owned);
             ex.scalars(comm, &mut values);
             values
         }
     };
     let velocity_term: Vec<f64> = match term {
         ppe::VelocityTerm::None => Vec::new(),
-        _ => samples.iter().map(|s| s.velocity_term).collect(),
+        // Ghost rows are dropped by the solve: their source is not needed.
+        _ => samples
+            .iter()
+            .map(|s| s.velocity_term)
+            .chain(std::iter::repeat_n(0.0, total - owned))
+            .collect(),
     };
     drop(samples);
-    let owned = ex.owned(surface.len());
     stats.surface_particles = surface[..owned].iter().filter(|&&s| s).count();
     stats.times.density += elapsed(&mut t);
 
@@ -266,7 +279,11 @@ pub fn advance_with<const D: usize>(
     if let Some(smoothing) = &params.pressure_smoothing {
         let rho_g = params.mirror_rho_g();
         let rho_g = rho_g.as_ref().map(|g| (g, params.density));
-        smoothing.apply(&nb, params.kn.re, &mut p, &surface, rho_g);
+        // A ghost's smoothed value would average a neighbourhood cut at the
+        // halo's edge: each pass, and the gradient, read its owner's.
+        smoothing.apply(&nb, params.kn.re, &mut p, &surface, rho_g, owned, |v| {
+            ex.scalars(comm, v)
+        });
     }
     state.particles.pressure = p;
     state.particles.number_density = n_star;
@@ -281,10 +298,9 @@ pub fn advance_with<const D: usize>(
             Vec::new()
         }
         GradientModel::Symmetric => {
-            let mut m: Vec<f64> = (0..pressure.len())
-                .into_par_iter()
-                .map(|i| local_minimum(&nb, i, params.kn.re, pressure))
-                .collect();
+            let mut m = owned_walk(owned, total, 0.0, |i| {
+                local_minimum(&nb, i, params.kn.re, pressure)
+            });
             ex.scalars(comm, &mut m);
             m
         }
@@ -307,16 +323,13 @@ pub fn advance_with<const D: usize>(
         // Without shifting, no shift array: it would be N zero vectors at
         // the step's memory peak.
         None => {
-            let du: Vec<Vector<D>> = (0..pressure.len())
-                .into_par_iter()
-                .map(pressure_change)
-                .collect();
+            let du = owned_walk(owned, total, Vector::<D>::zeros(), pressure_change);
             apply_velocity_change(&mut state.particles, &du, dt);
         }
         Some(shifting) => {
-            let (du, shift): (Vec<Vector<D>>, Vec<Vector<D>>) = (0..pressure.len())
-                .into_par_iter()
-                .map(|i| {
+            let zero = Vector::<D>::zeros();
+            let (du, shift): (Vec<Vector<D>>, Vec<Vector<D>>) =
+                owned_walk(owned, total, (zero, zero), |i| {
                     let shift = shifting.shift(
                         shifting.concentration(&nb, i, velocity),
                         dt,
@@ -325,6 +338,7 @@ pub fn advance_with<const D: usize>(
                     );
                     (pressure_change(i), shift)
                 })
+                .into_iter()
                 .unzip();
             apply_velocity_change(&mut state.particles, &du, dt);
             state
@@ -361,13 +375,12 @@ fn surface_points<const D: usize>(
     params: &MpsParams<D>,
     n_star: &[f64],
     surface: &[bool],
+    owned: usize,
 ) -> (Vec<Option<Vector<D>>>, Vec<Option<Vector<D>>>, Vec<bool>) {
     let (re, n0) = (params.kn.re, params.kn.n0);
-    let decisions: Vec<Option<Decision<D>>> = surface
-        .par_iter()
-        .enumerate()
-        .map(|(i, &s)| s.then(|| sp.decide(nb, i, re, n_star[i] / n0)))
-        .collect();
+    let decisions: Vec<Option<Decision<D>>> = owned_walk(owned, surface.len(), None, |i| {
+        surface[i].then(|| sp.decide(nb, i, re, n_star[i] / n0))
+    });
     let mut normals = vec![None; surface.len()];
     let mut points = vec![None; surface.len()];
     let mut covered = vec![false; surface.len()];
@@ -403,31 +416,29 @@ fn surface_pressures<const D: usize>(
     params: &MpsParams<D>,
     lines: &SurfaceLines<D>,
     surface: &[bool],
+    owned: usize,
 ) -> Vec<f64> {
     let rho_g = params.gravity * params.density;
     let re = params.kn.re;
-    (0..surface.len())
-        .into_par_iter()
-        .map(|i| {
-            if !surface[i] {
-                return 0.0;
+    owned_walk(owned, surface.len(), 0.0, |i| {
+        if !surface[i] {
+            return 0.0;
+        }
+        if lines.covered[i] {
+            return free_surface::covered_pressure(nb, i, re, lines.previous, surface, &rho_g);
+        }
+        match (lines.normals[i], lines.points[i]) {
+            (Some(normal), Some(s)) => {
+                let d = if sp.average {
+                    free_surface::averaged_depth(nb, i, re, &normal, lines.points)
+                } else {
+                    (s - nb.pos[i]).dot(&normal)
+                };
+                sp.pressure(&normal, d, &rho_g)
             }
-            if lines.covered[i] {
-                return free_surface::covered_pressure(nb, i, re, lines.previous, surface, &rho_g);
-            }
-            match (lines.normals[i], lines.points[i]) {
-                (Some(normal), Some(s)) => {
-                    let d = if sp.average {
-                        free_surface::averaged_depth(nb, i, re, &normal, lines.points)
-                    } else {
-                        (s - nb.pos[i]).dot(&normal)
-                    };
-                    sp.pressure(&normal, d, &rho_g)
-                }
-                _ => 0.0,
-            }
-        })
-        .collect()
+            _ => 0.0,
+        }
+    })
 }
 
 /// Puts back particles found behind one of their mirror planes (at the
@@ -493,31 +504,51 @@ fn apply_velocity_change<const D: usize>(
 /// mirrors included: a particle's own mirror image is its collision partner
 /// at the wall, so the same rule removes its wall-ward velocity (scaled by
 /// `(1 + e)`) before it gets closer than half the collision distance.
-fn collide<const D: usize>(state: &mut State<D>, distance: f64, restitution: f64, dt: f64) {
+fn collide<const D: usize>(
+    state: &mut State<D>,
+    distance: f64,
+    restitution: f64,
+    dt: f64,
+    owned: usize,
+) {
     let nb = state.neighborhood();
     let vel = &state.particles.velocity;
-    let du: Vec<Vector<D>> = (0..vel.len())
-        .into_par_iter()
-        .map(|i| {
-            let frame = nb.frame(i);
-            let mut d = Vector::<D>::zeros();
-            nb.visit(
-                i,
-                distance,
-                #[inline(always)]
-                |q| {
-                    let uj = q.velocity(frame, vel);
-                    let n = q.rel / q.r2.sqrt();
-                    let approach = (uj - vel[i]).dot(&n);
-                    if approach < 0.0 {
-                        d += n * (0.5 * (1.0 + restitution) * approach);
-                    }
-                },
-            );
-            d
-        })
-        .collect();
+    let du = owned_walk(owned, vel.len(), Vector::<D>::zeros(), |i| {
+        let frame = nb.frame(i);
+        let mut d = Vector::<D>::zeros();
+        nb.visit(
+            i,
+            distance,
+            #[inline(always)]
+            |q| {
+                let uj = q.velocity(frame, vel);
+                let n = q.rel / q.r2.sqrt();
+                let approach = (uj - vel[i]).dot(&n);
+                if approach < 0.0 {
+                    d += n * (0.5 * (1.0 + restitution) * approach);
+                }
+            },
+        );
+        d
+    });
     apply_velocity_change(&mut state.particles, &du, dt);
+}
+
+/// `f(i)` for the owned particles `0..owned` (in parallel, in order) and
+/// `ghost` for the other `total − owned` entries. A ghost's neighbourhood
+/// is cut at the halo's edge, so what a walk would compute for it is
+/// overwritten by the next exchange or dropped with its PPE row: walking
+/// it is wasted work (a tenth of a 3D rank's particles at two ranks). On
+/// one rank every particle is owned.
+fn owned_walk<T: Send + Clone>(
+    owned: usize,
+    total: usize,
+    ghost: T,
+    f: impl Fn(usize) -> T + Sync + Send,
+) -> Vec<T> {
+    let mut v: Vec<T> = (0..owned).into_par_iter().map(f).collect();
+    v.resize(total, ghost);
+    v
 }
 
 fn check_finite_and_inside<const D: usize>(state: &State<D>) -> Result<(), StepFailure> {

@@ -2,13 +2,15 @@
 //! ranks, as one small trait the step calls: [`StepExchange`].
 //!
 //! A rank's particle arrays hold its owned particles first, then ghost
-//! copies of the neighbours' particles (see [`halo`](super::halo)). Every
-//! per-particle loop of the step runs over owned and ghost entries alike;
-//! a ghost's result is wrong wherever its own neighbourhood is cut off by
-//! the halo's edge, so after each loop whose result a later neighbour sum
-//! reads, the step hands the array to the exchange, which overwrites the
-//! ghosts with their owners' values. That is how quantities that need
-//! neighbours of neighbours stay exact with a halo one radius wide.
+//! copies of the neighbours' particles (see [`halo`](super::halo)). A
+//! ghost's own neighbourhood is cut off by the halo's edge, so the step's
+//! neighbour walks run over the owned entries only, and after each walk
+//! whose result a later neighbour sum reads, the step hands the array to
+//! the exchange, which gives the ghosts their owners' values (the PPE rows
+//! of ghosts are not built at all: the solve takes owned rows). That is
+//! how quantities that need neighbours of neighbours stay exact with a
+//! halo one radius wide, without walking the halo (a tenth of a 3D rank's
+//! particles at two ranks).
 //!
 //! The serial implementation, [`NoExchange`], does nothing at every point
 //! (and the end-of-step search is the plain one), so the serial step is the
