@@ -212,8 +212,22 @@ impl<const D: usize> RankedSimulation<D> {
             .comm()
             .sum_f64(c.ghost_steps as f64 / c.steps.max(1) as f64);
         let corrections = self.comm().sum_usize(self.sim.wall_corrections as usize);
-        // Rank 0's time in messages and waits (the summary is rank 0's).
+        // Rank 0's time in messages and waits (the summary is rank 0's),
+        // and every rank's with its owned count: a rank that waits much
+        // longer than the others has less work (the cut is off balance).
         let comm_time = self.comm().communication();
+        let t = &self.sim.times;
+        let mine = [
+            comm_time.map_or(0.0, |(sec, _)| sec).to_bits(),
+            self.ex.n_owned() as u64,
+            t.search.to_bits(),
+            t.explicit.to_bits(),
+            t.density.to_bits(),
+            t.assembly.to_bits(),
+            t.solve.to_bits(),
+            t.correction.to_bits(),
+        ];
+        let by_rank = self.comm().all_gather_u64(&mine);
         let Some(w) = writer.as_mut() else {
             return Ok(None);
         };
@@ -247,7 +261,18 @@ impl<const D: usize> RankedSimulation<D> {
         if let Some((seconds, calls)) = comm_time {
             s.insert_extra("communication_seconds", seconds);
             s.insert_extra("communication_calls", calls);
+            let waits: Vec<f64> = by_rank.chunks(8).map(|c| f64::from_bits(c[0])).collect();
+            s.insert_extra("communication_seconds_by_rank", waits);
         }
+        let owned: Vec<u64> = by_rank.chunks(8).map(|c| c[1]).collect();
+        s.insert_extra("owned_particles_by_rank", owned);
+        // Phase seconds (search, explicit, density, assembly, solve,
+        // correction) per rank, waits inside the phases included.
+        let phases: Vec<Vec<f64>> = by_rank
+            .chunks(8)
+            .map(|c| c[2..].iter().map(|&b| f64::from_bits(b)).collect())
+            .collect();
+        s.insert_extra("phase_seconds_by_rank", phases);
         output::write_json(&out.join("summary.json"), &s)?;
         Ok(Some(s))
     }
