@@ -191,7 +191,8 @@ pub fn advance_with<const D: usize>(
     )
     .map_err(|e| StepFailure::Matrix(e.to_string()))?;
     let surface_in_walk = ppe::surface_radius_in_walk(params).is_some();
-    // Ghosts' flags and densities come from their owners.
+    // Ghosts' flags come from their owners; their number density is not
+    // computed (no neighbour sum reads it, and outputs are owned only).
     let mut surface: Vec<bool> = samples
         .par_iter()
         .enumerate()
@@ -211,7 +212,6 @@ pub fn advance_with<const D: usize>(
     ex.flags(comm, &mut surface);
     let mut n_star: Vec<f64> = samples.iter().map(|s| s.n).collect();
     n_star.resize(total, 0.0);
-    ex.scalars(comm, &mut n_star);
     // The surface condition at the estimated surface, if asked for: the
     // scan test clears some flags, the others get a surface point.
     let (normals, mut points, covered) = match &params.surface_pressure {
