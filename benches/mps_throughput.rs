@@ -1,4 +1,4 @@
-//! Whole-step MPS throughput: `cargo bench --bench mps_throughput [-- FILTER...] [--threads N] [--steps N]`.
+//! Whole-step MPS throughput: `cargo bench --bench mps_throughput [-- FILTER...] [--threads N] [--steps N] [--repeat N]`.
 //!
 //! What it measures: for each case and size, the full time step
 //! (`Simulation::step`: neighbour search, explicit viscosity/gravity and
@@ -20,6 +20,11 @@
 //! parent collects into the table. Children run with `RAYON_NUM_THREADS=1`
 //! (the targets are stated per core); `--threads 2` adds a second pass on two
 //! threads. `--steps N` overrides the number of timed steps (quick checks).
+//! `--repeat N` runs every case N times, in N rounds over all cases (so a
+//! slow spell of a shared host spreads over the cases instead of hitting
+//! one), prints the run of median wall time in the main table and adds a
+//! table of the median, best and worst particle-steps per second: on a
+//! shared machine single runs of the same build drift by ±20 %.
 //! FILTER words select rows whose label contains any of them (`dam2d`,
 //! `3d`, `100k`); other `--flags` (such as cargo's `--bench`) are ignored.
 //! The full run takes 3–4 minutes (200 s on a shared, loaded 2-core machine).
@@ -269,6 +274,7 @@ struct Args {
     child: Option<String>,
     threads: Vec<usize>,
     steps: Option<usize>,
+    repeat: usize,
     filter: Vec<String>,
 }
 
@@ -277,6 +283,7 @@ fn parse_args() -> Args {
         child: None,
         threads: vec![1],
         steps: None,
+        repeat: 1,
         filter: Vec::new(),
     };
     let mut it = std::env::args().skip(1);
@@ -293,6 +300,7 @@ fn parse_args() -> Args {
                 }
             }
             "--steps" => args.steps = it.next().and_then(|s| s.parse().ok()),
+            "--repeat" => args.repeat = it.next().and_then(|s| s.parse().ok()).unwrap_or(1).max(1),
             s if s.starts_with("--") => {}
             s => args.filter.push(s.to_lowercase()),
         }
@@ -361,6 +369,36 @@ fn print_row(v: &serde_json::Value) {
     );
 }
 
+/// Median, best and worst particle-steps per second over the repetitions.
+fn print_spread(runs: &[Vec<serde_json::Value>]) {
+    println!("\n| case       | thr | runs | Mps/s median |   best |  worst |");
+    println!("|------------|-----|------|--------------|--------|--------|");
+    for r in runs {
+        let mut rates: Vec<f64> = r
+            .iter()
+            .filter(|v| v["error"].is_null())
+            .map(|v| {
+                let ps = (v["n"].as_u64().unwrap_or(0) * v["steps"].as_u64().unwrap_or(0)) as f64;
+                ps / f64_at(v, &["wall_s"]) / 1e6
+            })
+            .collect();
+        rates.sort_by(f64::total_cmp);
+        let label = r[0]["label"].as_str().unwrap_or("?");
+        let thr = r[0]["threads"].as_u64().unwrap_or(0);
+        if rates.is_empty() {
+            println!("| {label:<10} | {thr:>3} | {:>4} | all failed |", r.len());
+            continue;
+        }
+        let median = rates[(rates.len() - 1) / 2];
+        println!(
+            "| {label:<10} | {thr:>3} | {:>4} | {median:>12.3} | {:>6.3} | {:>6.3} |",
+            rates.len(),
+            rates[rates.len() - 1],
+            rates[0]
+        );
+    }
+}
+
 /// Runs one case in a child process and returns its result (or an error row).
 fn spawn(spec: &Spec, threads: usize, steps: Option<usize>) -> Result<serde_json::Value> {
     let exe = std::env::current_exe().context("current_exe")?;
@@ -412,23 +450,36 @@ fn main() -> Result<()> {
     );
     let load_before = load_average();
     let started = Instant::now();
-    let mut rows = Vec::new();
-    for &threads in &args.threads {
-        for spec in &selected {
+    // runs[k]: every repetition of the k-th (threads, case).
+    let keys: Vec<(usize, &Spec)> = args
+        .threads
+        .iter()
+        .flat_map(|&t| selected.iter().map(move |s| (t, *s)))
+        .collect();
+    let mut runs: Vec<Vec<serde_json::Value>> = vec![Vec::new(); keys.len()];
+    for round in 0..args.repeat {
+        for (k, &(threads, spec)) in keys.iter().enumerate() {
             let t = Instant::now();
             let v = spawn(spec, threads, args.steps)?;
             eprintln!(
-                "  {} on {threads} thread(s): {:.1} s",
+                "  {} on {threads} thread(s), run {}: {:.1} s",
                 spec.label,
+                round + 1,
                 t.elapsed().as_secs_f64()
             );
-            rows.push(v);
+            runs[k].push(v);
         }
     }
     println!();
     print_header();
-    for v in &rows {
-        print_row(v);
+    for r in &mut runs {
+        // Failed runs (no wall time) sort last; the median of the others.
+        r.sort_by(|a, b| f64_at(a, &["wall_s"]).total_cmp(&f64_at(b, &["wall_s"])));
+        let ok = r.iter().filter(|v| v["error"].is_null()).count();
+        print_row(&r[if ok > 0 { (ok - 1) / 2 } else { 0 }]);
+    }
+    if args.repeat > 1 {
+        print_spread(&runs);
     }
     println!(
         "\nthreads per child: {} (RAYON_NUM_THREADS; rayon::current_num_threads() in the child); total {:.0} s",
