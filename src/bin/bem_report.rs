@@ -2,11 +2,13 @@
 //! `cargo run --release --bin bem_report` (about half a minute).
 //! Writes papers/bem/results.json and three PNGs.
 
+use clap::Parser;
 use mpsbem::bem::checks::{dtn_box, dtn_box_with, sphere_added_mass, wavemaker};
 use mpsbem::bem::{signal, Elements, FarFieldConfig, Tank};
 use mpsbem::output;
 use std::f64::consts::PI;
 use std::path::Path;
+use std::process::ExitCode;
 
 type Series = (String, Vec<(f64, f64)>, bool);
 
@@ -31,7 +33,27 @@ fn parse(ron: &str) -> anyhow::Result<FarFieldConfig> {
         .from_str(ron)?)
 }
 
-fn main() -> anyhow::Result<()> {
+/// Regenerates papers/bem/: the numbers and plots of the BEM far-field
+/// checks.
+///
+/// Runs the DtN convergence checks (2D and 3D), sphere added mass, a 2D
+/// standing wave and the wave maker (about a minute), prints the tables and
+/// writes results.json and the PNGs in papers/bem/. Takes no arguments.
+#[derive(Parser)]
+struct Cli {}
+
+fn main() -> ExitCode {
+    let Cli {} = Cli::parse();
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> anyhow::Result<()> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("papers/bem");
     std::fs::create_dir_all(&dir)?;
     let mut results = serde_json::Map::new();
@@ -227,4 +249,17 @@ fn main() -> anyhow::Result<()> {
         serde_json::to_string_pretty(&results)?,
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::{CommandFactory, Parser};
+
+    #[test]
+    fn takes_no_arguments() {
+        Cli::command().debug_assert();
+        assert!(Cli::try_parse_from(["bem_report"]).is_ok());
+        assert!(Cli::try_parse_from(["bem_report", "x"]).is_err());
+    }
 }

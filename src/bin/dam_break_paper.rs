@@ -11,12 +11,14 @@
 //! `cargo run --release --bin dam_break_paper [-- --reuse]`
 
 use anyhow::{anyhow, bail, Context, Result};
+use clap::Parser;
 use mpsbem::case::load::apply_overrides;
 use mpsbem::case::{parse_case, Setup};
 use mpsbem::output::{plot_xy, read_csv, write_atomic, Series};
 use mpsbem::sim::Simulation;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 /// Table rows (T values).
 const TABLE_T: [f64; 5] = [1.0, 1.5, 2.0, 2.5, 3.0];
@@ -31,15 +33,33 @@ const WALL_Z: f64 = 4.0;
 /// A curve Z(T), sorted by T.
 type Curve = Vec<(f64, f64)>;
 
-fn main() {
-    if let Err(e) = run() {
-        eprintln!("error: {e:#}");
-        std::process::exit(1);
+/// Regenerates papers/dam_break_2d/: the 2D dam-break surge front against
+/// Martin & Moyce (1952) and Koshizuka & Oka (1996).
+///
+/// Runs cases2d/dam_break.ron at a/40 and a/80 to its end time (minutes;
+/// runs go to out/dam_break_paper/), writes front.csv and front.png and
+/// prints the comparison table and the best-fit time shift against the
+/// experiment.
+#[derive(Parser)]
+struct Cli {
+    /// Re-analyse only: skip a run whose probes.csv and summary.json already
+    /// exist in out/dam_break_paper/<run>/.
+    #[arg(long)]
+    reuse: bool,
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
     }
 }
 
-fn run() -> Result<()> {
-    let reuse = std::env::args().skip(1).any(|a| a == "--reuse");
+fn run(cli: Cli) -> Result<()> {
+    let reuse = cli.reuse;
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let paper = root.join("papers/dam_break_2d");
     let data = paper.join("data");
@@ -417,4 +437,22 @@ fn best_shift(c: &[(f64, f64)], pts: &[(f64, f64)]) -> f64 {
 /// Relative difference as a signed percentage.
 fn pct(z: f64, reference: f64) -> String {
     format!("{:+.1} %", 100.0 * (z - reference) / reference)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::{CommandFactory, Parser};
+
+    /// The command lines of papers/dam_break_2d/README.md.
+    #[test]
+    fn documented_command_lines_parse() {
+        Cli::command().debug_assert();
+        assert!(!Cli::try_parse_from(["dam_break_paper"]).unwrap().reuse);
+        assert!(
+            Cli::try_parse_from(["dam_break_paper", "--reuse"])
+                .unwrap()
+                .reuse
+        );
+    }
 }

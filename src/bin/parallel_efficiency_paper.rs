@@ -17,11 +17,12 @@
 //! measures only the message costs again.
 
 use anyhow::{bail, Context, Result};
+use clap::Parser;
 use mpsbem::output::{plot_xy, write_atomic, Series};
 use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, ExitCode};
 
 /// (name, case file, overrides, dimension, particles per unit of the
 /// column width a: the column is a × a (× a) × 2a).
@@ -227,16 +228,37 @@ fn median(v: &mut [f64]) -> f64 {
     v[v.len() / 2]
 }
 
-fn main() -> Result<()> {
-    let args: Vec<String> = std::env::args().collect();
-    let reps = args
-        .iter()
-        .position(|a| a == "--reps")
-        .and_then(|i| args.get(i + 1))
-        .map(|s| s.parse::<usize>())
-        .transpose()
-        .context("--reps N")?
-        .unwrap_or(2);
+/// Regenerates papers/parallel_efficiency/: strong scaling from 1 to 2 MPI
+/// ranks, ranks x threads against threads alone, and a measured cost model
+/// extrapolated to 16, 64 and 256 ranks.
+///
+/// Needs `cargo build --release --features mpi --bin mpsbem --example
+/// mpi_costs` first. Runs each case through mpirun (minutes) as 1 rank x 1
+/// thread, 2 ranks x 1 thread and 1 rank x 2 threads, measures the message
+/// costs, and writes measured.json, model.csv, table.md and efficiency.png.
+#[derive(Parser)]
+struct Cli {
+    /// Repetitions of each case's three configurations, back to back.
+    #[arg(long, value_name = "N", default_value_t = 2)]
+    reps: usize,
+    /// Take the runs from an earlier measured.json instead of running them
+    /// (only the message costs are measured again).
+    #[arg(long, value_name = "FILE")]
+    runs: Option<String>,
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    let reps = cli.reps;
     let dir = repo().join("papers/parallel_efficiency");
     let scratch = std::env::temp_dir().join("mpsbem_parallel_efficiency");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -244,11 +266,7 @@ fn main() -> Result<()> {
     eprintln!("messages: latency {alpha:.2e} s, {beta:.2e} s/B, reduction {reduction:.2e} s");
     // `--runs FILE`: take the runs from an earlier measured.json (only the
     // message costs are measured again).
-    let previous = args
-        .iter()
-        .position(|a| a == "--runs")
-        .and_then(|i| args.get(i + 1));
-    let raw: Vec<Value> = match previous {
+    let raw: Vec<Value> = match &cli.runs {
         Some(file) => {
             let v: Value = serde_json::from_str(
                 &std::fs::read_to_string(file).with_context(|| format!("reading {file}"))?,
@@ -427,4 +445,23 @@ fn main() -> Result<()> {
     )?;
     print!("{table}");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::{CommandFactory, Parser};
+
+    /// The command lines of papers/parallel_efficiency/README.md.
+    #[test]
+    fn documented_command_lines_parse() {
+        Cli::command().debug_assert();
+        let cli = Cli::try_parse_from(["parallel_efficiency_paper"]).unwrap();
+        assert_eq!((cli.reps, cli.runs), (2, None));
+        let cli = Cli::try_parse_from(["parallel_efficiency_paper", "--reps", "1"]).unwrap();
+        assert_eq!(cli.reps, 1);
+        let file = "papers/parallel_efficiency/measured.json";
+        let cli = Cli::try_parse_from(["parallel_efficiency_paper", "--runs", file]).unwrap();
+        assert_eq!(cli.runs.as_deref(), Some(file));
+    }
 }

@@ -8,13 +8,15 @@
 //!
 //! `cargo run --release --bin still_water_paper [-- --end 10]`
 
-use anyhow::{Context, Result};
+use anyhow::Result;
+use clap::Parser;
 use mpsbem::case::load::load_case;
 use mpsbem::case::Setup;
 use mpsbem::output::{plot_xy, write_atomic, Series};
 use mpsbem::sim::Simulation;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 /// (label, overrides). The first is the default (Koshizuka & Oka gradient,
 /// plain mirrors); the others are the still-water options, with one piece
@@ -65,23 +67,32 @@ struct Outcome {
     failure: Option<String>,
 }
 
-fn main() {
-    if let Err(e) = run() {
-        eprintln!("error: {e:#}");
-        std::process::exit(1);
+/// Regenerates papers/near_wall_flow/: water at rest in the 2D tank with
+/// the naive near-wall gradient and with the fix.
+///
+/// Runs cases2d/hydrostatic.ron once per variant (minutes), records the
+/// largest particle speed (everywhere and near walls) and the bottom-row
+/// pressure error and noise against rho g (H - y), and writes speed.csv,
+/// speed.png and table.md.
+#[derive(Parser)]
+struct Cli {
+    /// End time of each run [s].
+    #[arg(long, value_name = "SECONDS", default_value_t = 10.0)]
+    end: f64,
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
     }
 }
 
-fn run() -> Result<()> {
-    let args: Vec<String> = std::env::args().collect();
-    let end: f64 = match args.iter().position(|a| a == "--end") {
-        Some(k) => args
-            .get(k + 1)
-            .context("--end needs a value in seconds")?
-            .parse()
-            .context("--end: not a number")?,
-        None => 10.0,
-    };
+fn run(cli: Cli) -> Result<()> {
+    let end = cli.end;
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let out = root.join("papers/near_wall_flow");
     let case_path = root.join("cases2d/hydrostatic.ron");
@@ -216,4 +227,23 @@ fn write_outputs(out: &std::path::Path, outcomes: &[Outcome], end: f64) -> Resul
     write_atomic(&out.join("table.md"), md.as_bytes())?;
     print!("{md}");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::{CommandFactory, Parser};
+
+    /// The command lines of papers/near_wall_flow/README.md.
+    #[test]
+    fn documented_command_lines_parse() {
+        Cli::command().debug_assert();
+        assert_eq!(
+            Cli::try_parse_from(["still_water_paper"]).unwrap().end,
+            10.0
+        );
+        let cli = Cli::try_parse_from(["still_water_paper", "--end", "2.5"]).unwrap();
+        assert_eq!(cli.end, 2.5);
+        assert!(Cli::try_parse_from(["still_water_paper", "--end", "x"]).is_err());
+    }
 }

@@ -16,7 +16,9 @@
 //!
 //! `cargo run --release --bin wave_maker_paper -- [--reuse] [--only VARIANT ...] [--set path=value ...]`
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{anyhow, Context, Result};
+use clap::builder::PossibleValuesParser;
+use clap::Parser;
 use mpsbem::bem::signal::{biesel_piston, harmonic, wavenumber};
 use mpsbem::case::load::apply_overrides;
 use mpsbem::case::{parse_case, Case, Setup};
@@ -25,6 +27,7 @@ use mpsbem::sim::Simulation;
 use serde_json::json;
 use std::f64::consts::PI;
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 const CASE: &str = "cases2d/wave_flume.ron";
 const G: f64 = 9.81;
@@ -104,10 +107,35 @@ const VARIANTS: [Variant; 6] = [
     },
 ];
 
-fn main() {
-    if let Err(e) = run() {
-        eprintln!("error: {e:#}");
-        std::process::exit(1);
+/// Regenerates papers/wave_maker/: the piston wave maker of
+/// cases2d/wave_flume.ron against Biesel's linear transfer function.
+///
+/// Runs the flume for each variant (solver options x spacing; minutes each,
+/// into out/wave_maker_paper/<variant>/), fits the wave height and
+/// wavenumber at the gauges, prints the README table and writes
+/// results.json and elevation.png.
+#[derive(Parser)]
+struct Cli {
+    /// Re-analyse only: skip a variant whose summary.json already exists in
+    /// out/wave_maker_paper/<variant>/.
+    #[arg(long)]
+    reuse: bool,
+    /// Run only this variant (repeatable; default all). results.json and
+    /// elevation.png are written only when all run.
+    #[arg(long, value_name = "VARIANT", value_parser = PossibleValuesParser::new(VARIANTS.map(|v| v.name)))]
+    only: Vec<String>,
+    /// Override a case field for every variant (repeatable), e.g. --set time.end=6.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
     }
 }
 
@@ -134,34 +162,12 @@ struct Measured {
     wall_seconds: f64,
 }
 
-fn run() -> Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let (mut reuse, mut only, mut extra) = (false, Vec::new(), Vec::new());
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--reuse" => reuse = true,
-            "--only" => only.push(
-                it.next()
-                    .ok_or_else(|| anyhow!("--only needs a variant name"))?
-                    .clone(),
-            ),
-            "--set" => extra.push(
-                it.next()
-                    .ok_or_else(|| anyhow!("--set needs path=value"))?
-                    .clone(),
-            ),
-            other => {
-                bail!("unknown argument `{other}`: give --reuse, --only VARIANT, --set path=value")
-            }
-        }
-    }
-    for o in &only {
-        if !VARIANTS.iter().any(|v| v.name == o) {
-            let names: Vec<&str> = VARIANTS.iter().map(|v| v.name).collect();
-            bail!("unknown variant `{o}`: one of {}", names.join(", "));
-        }
-    }
+fn run(cli: Cli) -> Result<()> {
+    let Cli {
+        reuse,
+        only,
+        set: extra,
+    } = cli;
     let base = load(&extra)?;
     let depth = base
         .fluid_blocks
@@ -401,4 +407,33 @@ fn phase_slope(phases: &[(&str, f64, f64)]) -> Result<f64> {
         (s.0 + (p.0 - mx) * (p.1 - my), s.1 + (p.0 - mx).powi(2))
     });
     Ok(sxy / sxx)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::{CommandFactory, Parser};
+
+    /// The command lines of papers/wave_maker/README.md and the doc comment.
+    #[test]
+    fn documented_command_lines_parse() {
+        Cli::command().debug_assert();
+        let cli = Cli::try_parse_from(["wave_maker_paper"]).unwrap();
+        assert!(!cli.reuse && cli.only.is_empty() && cli.set.is_empty());
+        let cli = Cli::try_parse_from([
+            "wave_maker_paper",
+            "--reuse",
+            "--only",
+            "still_0.02",
+            "--set",
+            "time.end=6",
+            "--only",
+            "default_0.02",
+        ])
+        .unwrap();
+        assert!(cli.reuse);
+        assert_eq!(cli.only, ["still_0.02", "default_0.02"]);
+        assert_eq!(cli.set, ["time.end=6"]);
+        assert!(Cli::try_parse_from(["wave_maker_paper", "--only", "nope"]).is_err());
+    }
 }

@@ -21,6 +21,7 @@
 mod linear;
 
 use anyhow::{anyhow, bail, Context, Result};
+use clap::{Parser, ValueEnum};
 use mpsbem::boundary::motion::Waveform;
 use mpsbem::case::load::apply_overrides;
 use mpsbem::case::{parse_case, Case, Setup};
@@ -28,14 +29,51 @@ use mpsbem::output::{plot_xy, read_csv, write_json, Series};
 use mpsbem::sim::Simulation;
 use serde_json::json;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 const RHO: f64 = 1000.0;
 const G: f64 = 9.81;
 
-fn main() {
-    if let Err(e) = run() {
-        eprintln!("error: {e:#}");
-        std::process::exit(1);
+/// Regenerates papers/sloshing/: sloshing cases against what they must show.
+///
+/// spheric10: the SPHERIC benchmark 10 wall-pressure impacts; baffle: wall
+/// elevation with and without a baffle; sway: the wall elevation against
+/// linear sloshing theory, defaults and still-water options at two
+/// spacings. Each run (minutes) writes to out/sloshing_paper/<name>/;
+/// figures, CSVs and results_<name>.json go to papers/sloshing/.
+#[derive(Parser)]
+struct Cli {
+    /// Which cases to run, in order (default all).
+    #[arg(value_enum, value_name = "CASE")]
+    which: Vec<Which>,
+    /// Re-analyse only: skip a run whose summary.json already exists in
+    /// out/sloshing_paper/<name>/.
+    #[arg(long)]
+    reuse: bool,
+    /// Override a case field for every run (repeatable), e.g. --set time.end=2.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Which {
+    /// SPHERIC benchmark 10: impact pressure at the left wall.
+    Spheric10,
+    /// The baffled tank against the same tank without the baffle.
+    Baffle,
+    /// Sway forcing against linear sloshing theory.
+    Sway,
+    /// spheric10, baffle and sway.
+    All,
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
     }
 }
 
@@ -44,35 +82,29 @@ struct Opts {
     sets: Vec<String>,
 }
 
-fn run() -> Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+fn run(cli: Cli) -> Result<()> {
     let mut which = Vec::new();
-    let mut opts = Opts {
-        reuse: false,
-        sets: Vec::new(),
-    };
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--reuse" => opts.reuse = true,
-            "--set" => opts
-                .sets
-                .push(it.next().ok_or_else(|| anyhow!("--set needs path=value"))?.clone()),
-            "all" => which.extend(["spheric10", "baffle", "sway"].map(String::from)),
-            name @ ("spheric10" | "baffle" | "sway") => which.push(name.to_string()),
-            other => bail!("unknown argument `{other}`: give spheric10, baffle, sway or all, and --reuse / --set"),
+    for w in cli.which {
+        match w {
+            Which::All => which.extend([Which::Spheric10, Which::Baffle, Which::Sway]),
+            w => which.push(w),
         }
     }
     if which.is_empty() {
-        which.extend(["spheric10", "baffle", "sway"].map(String::from));
+        which.extend([Which::Spheric10, Which::Baffle, Which::Sway]);
     }
+    let opts = Opts {
+        reuse: cli.reuse,
+        sets: cli.set,
+    };
     let paper = root().join("papers/sloshing");
     std::fs::create_dir_all(&paper)?;
     for name in which {
-        match name.as_str() {
-            "spheric10" => spheric10(&paper, &opts)?,
-            "baffle" => baffle(&paper, &opts)?,
-            _ => sway(&paper, &opts)?,
+        match name {
+            Which::Spheric10 => spheric10(&paper, &opts)?,
+            Which::Baffle => baffle(&paper, &opts)?,
+            // `all` was expanded above.
+            Which::Sway | Which::All => sway(&paper, &opts)?,
         }
     }
     Ok(())
@@ -429,4 +461,52 @@ fn write_series(path: &Path, header: &[String], rows: &[Vec<f64>]) -> Result<()>
         text.push('\n');
     }
     mpsbem::output::write_atomic(path, text.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Cli, Which};
+    use clap::{CommandFactory, Parser};
+
+    fn names(cli: &Cli) -> Vec<&'static str> {
+        cli.which
+            .iter()
+            .map(|w| match w {
+                Which::Spheric10 => "spheric10",
+                Which::Baffle => "baffle",
+                Which::Sway => "sway",
+                Which::All => "all",
+            })
+            .collect()
+    }
+
+    /// The command lines of papers/sloshing/README.md and the doc comment;
+    /// cases and flags may come in any order.
+    #[test]
+    fn documented_command_lines_parse() {
+        Cli::command().debug_assert();
+        assert!(Cli::try_parse_from(["sloshing_paper"])
+            .unwrap()
+            .which
+            .is_empty());
+        for w in ["all", "spheric10", "baffle", "sway"] {
+            assert_eq!(
+                names(&Cli::try_parse_from(["sloshing_paper", w]).unwrap()),
+                [w]
+            );
+        }
+        let cli = Cli::try_parse_from([
+            "sloshing_paper",
+            "sway",
+            "--reuse",
+            "--set",
+            "time.end=2",
+            "baffle",
+        ])
+        .unwrap();
+        assert_eq!(names(&cli), ["sway", "baffle"]);
+        assert!(cli.reuse);
+        assert_eq!(cli.set, ["time.end=2"]);
+        assert!(Cli::try_parse_from(["sloshing_paper", "nope"]).is_err());
+    }
 }

@@ -40,12 +40,14 @@
 mod measure;
 
 use anyhow::{bail, Context, Result};
+use clap::Parser;
 use measure::{measure, Gauges, Measured, TARGET};
 use mpsbem::output::csv::split_line;
 use mpsbem::output::{plot_xy, write_atomic, Series};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 const PASSES: &str = "mps.pressure_smoothing.passes";
 const SOURCE: &str = "mps.source";
@@ -87,12 +89,6 @@ fn parse_gauges(spec: &str) -> Result<(Vec<String>, Vec<String>)> {
     Ok((l, r))
 }
 
-fn seconds(arg: Option<String>, flag: &str) -> Result<f64> {
-    let v = arg.with_context(|| format!("{flag} needs a time in seconds"))?;
-    v.parse()
-        .with_context(|| format!("{flag} `{v}` is not a number of seconds"))
-}
-
 fn pct(v: &Result<f64, String>, sign: bool) -> String {
     match v {
         Ok(v) if sign => format!("{:+.2} %", 100.0 * v),
@@ -120,35 +116,77 @@ fn fit_cells(m: &Measured) -> (String, String) {
     }
 }
 
-fn main() -> Result<()> {
-    let mut study = PathBuf::from("out/smoothing_damping");
-    let mut out = PathBuf::from("papers/smoothing_damping");
-    let mut shown = "Mixed(gamma: 0.01)".to_string();
-    let mut table_only: Option<String> = None;
-    let mut x_column: Option<String> = None;
-    let mut gauges = Gauges {
-        left: vec!["left_wall".into()],
-        right: vec!["right_wall".into()],
-        from: 0.2,
-        to: f64::INFINITY,
-    };
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--study" => study = args.next().context("--study needs a directory")?.into(),
-            "--out" => out = args.next().context("--out needs a directory")?.into(),
-            "--source" => shown = args.next().context("--source needs a name")?,
-            "--table" => table_only = Some(args.next().context("--table needs a name")?),
-            "--x" => x_column = Some(args.next().context("--x needs a study.csv column")?),
-            "--gauges" => {
-                (gauges.left, gauges.right) =
-                    parse_gauges(&args.next().context("--gauges needs LEFT/RIGHT")?)?
-            }
-            "--from" => gauges.from = seconds(args.next(), "--from")?,
-            "--to" => gauges.to = seconds(args.next(), "--to")?,
-            other => bail!("unknown argument `{other}`; see the file's doc comment"),
+/// Regenerates papers/smoothing_damping/ from the output directory of a
+/// smoothing study (`mpsbem study studies/smoothing_damping.ron`).
+///
+/// Measures period and decay of every variant on the antisymmetric part of
+/// the two wall gauges (crest ratios and a least-squares damped-cosine fit)
+/// and writes decay.png, period.png, elevation.png and table.md. With
+/// --table NAME it measures any standing-wave study the same way and writes
+/// NAME.md, NAME.csv, NAME_amplitudes.csv, NAME_amplitude.png (and NAME.png
+/// with --x). It reads existing runs only; it does not run the solver.
+#[derive(Parser)]
+#[command(args_override_self = true)]
+struct Cli {
+    /// The study's output directory (holds study.csv and one directory per
+    /// variant).
+    #[arg(long, value_name = "DIR", default_value = "out/smoothing_damping")]
+    study: PathBuf,
+    /// Where the figures and tables go.
+    #[arg(long, value_name = "DIR", default_value = "papers/smoothing_damping")]
+    out: PathBuf,
+    /// The PPE source whose elevation against time elevation.png shows.
+    #[arg(long, value_name = "NAME", default_value = "Mixed(gamma: 0.01)")]
+    source: String,
+    /// Only measure every variant and write NAME.md, NAME.csv,
+    /// NAME_amplitudes.csv and NAME_amplitude.png.
+    #[arg(long, value_name = "NAME")]
+    table: Option<String>,
+    /// With --table: also NAME.png, the fitted decay against this study.csv
+    /// column.
+    #[arg(long, value_name = "COLUMN")]
+    x: Option<String>,
+    /// Gauge columns averaged on each side, LEFT/RIGHT with comma-separated
+    /// names (3D slab: left_y1,..,left_y4/right_y1,..,right_y4).
+    #[arg(
+        long,
+        value_name = "L1,L2/R1,R2",
+        default_value = "left_wall/right_wall"
+    )]
+    gauges: String,
+    /// Start of the measuring window [s].
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 0.2,
+        allow_negative_numbers = true
+    )]
+    from: f64,
+    /// End of the measuring window [s] (default the end of the run).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    to: Option<f64>,
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
         }
     }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    let (study, out, shown) = (cli.study, cli.out, cli.source);
+    let (table_only, x_column) = (cli.table, cli.x);
+    let (left, right) = parse_gauges(&cli.gauges)?;
+    let gauges = Gauges {
+        left,
+        right,
+        from: cli.from,
+        to: cli.to.unwrap_or(f64::INFINITY),
+    };
     if !(gauges.from >= 0.0 && gauges.to > gauges.from) {
         bail!(
             "the window --from {} --to {} is empty: give 0 <= from < to",
@@ -386,4 +424,42 @@ fn write_smoothing(out: &Path, shown: &str, rows: &[Row], measured: &[Measured])
     );
     print!("{md}");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::{CommandFactory, Parser};
+    use std::path::Path;
+
+    fn parse(args: &str) -> Cli {
+        Cli::try_parse_from(std::iter::once("smoothing_damping_paper").chain(args.split(' ')))
+            .unwrap()
+    }
+
+    /// The defaults of the doc comment and the command lines of
+    /// papers/smoothing_damping/README.md.
+    #[test]
+    fn documented_command_lines_parse() {
+        Cli::command().debug_assert();
+        let cli = Cli::try_parse_from(["smoothing_damping_paper"]).unwrap();
+        assert_eq!(cli.study, Path::new("out/smoothing_damping"));
+        assert_eq!(cli.out, Path::new("papers/smoothing_damping"));
+        assert_eq!(cli.source, "Mixed(gamma: 0.01)");
+        assert_eq!(
+            (cli.table, cli.x, cli.from, cli.to),
+            (None, None, 0.2, None)
+        );
+        assert_eq!(cli.gauges, "left_wall/right_wall");
+        let cli = parse("--study out/decay3d --table decay_3d_columns_6s --to 6.0 --gauges left_y1,left_y2,left_y3,left_y4/right_y1,right_y2,right_y3,right_y4");
+        assert_eq!(cli.study, Path::new("out/decay3d"));
+        assert_eq!(cli.table.as_deref(), Some("decay_3d_columns_6s"));
+        assert_eq!(cli.to, Some(6.0));
+        assert!(cli.gauges.starts_with("left_y1,"));
+        let cli =
+            parse("--study out/smooth50 --table smoothing_50 --x mps.pressure_smoothing.passes");
+        assert_eq!(cli.x.as_deref(), Some("mps.pressure_smoothing.passes"));
+        // A repeated flag: the last one counts, as before clap.
+        assert_eq!(parse("--from 1 --from 0.5").from, 0.5);
+    }
 }
