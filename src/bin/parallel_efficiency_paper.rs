@@ -239,8 +239,9 @@ fn median(v: &mut [f64]) -> f64 {
 #[derive(Parser)]
 struct Cli {
     /// Repetitions of each case's three configurations, back to back.
-    #[arg(long, value_name = "N", default_value_t = 2)]
-    reps: usize,
+    #[arg(long, value_name = "N", default_value_t = 2,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    reps: u64,
     /// Take the runs from an earlier measured.json instead of running them
     /// (only the message costs are measured again).
     #[arg(long, value_name = "FILE")]
