@@ -64,6 +64,9 @@ struct Run {
     particles: f64,
     ppe_iterations: f64,
     solve_share: f64,
+    /// Share of the neighbour search (binning, mirror frames): the only
+    /// phase that also processes ghosts.
+    search_share: Option<f64>,
     ghosts: f64,
     /// Rank 0's seconds inside communication calls (sending and waiting).
     communication: f64,
@@ -115,6 +118,7 @@ fn run_case(case: &Case, ranks: usize, threads: usize, out: &Path) -> Result<Run
         particles: num("/particles").context("particles")?,
         ppe_iterations: num("/mean_ppe_iterations").unwrap_or(0.0),
         solve_share: num("/extra/time_shares/ppe_solve").unwrap_or(0.0),
+        search_share: num("/extra/time_shares/search"),
         ghosts: num("/extra/mean_ghosts_per_rank").unwrap_or(0.0),
         communication: num("/extra/communication_seconds").unwrap_or(0.0),
     })
@@ -154,6 +158,8 @@ struct Measured {
     t: [f64; 3],
     iterations: [f64; 3],
     solve_share: f64,
+    /// See [`Run::search_share`]; `None` for runs stored before it was.
+    search_share: Option<f64>,
     /// Ghosts per rank on 2 ranks, and the halo width in spacings it implies.
     ghosts: f64,
     /// Share of the 2-rank wall time rank 0 spent in communication calls.
@@ -170,6 +176,10 @@ struct Model {
     /// Seconds per particle-step on one rank, one thread.
     c: f64,
     solve_share: f64,
+    /// A ghost's cost in particle-steps: the step walks owned particles
+    /// only, so a ghost costs its share of the search (binning, frames);
+    /// its messages are counted separately.
+    ghost_cost: f64,
     iterations_1: f64,
     /// Halo width in spacings (one side).
     width: f64,
@@ -200,7 +210,7 @@ impl Model {
     fn predict(&self, n: f64, p: f64, slabs: bool, growth: f64) -> (f64, f64) {
         let t1 = n * self.c;
         let g = ghosts(self.dim, n, p, self.width, slabs);
-        let local = n / p + g;
+        let local = n / p + self.ghost_cost * g;
         let compute = local * self.c * ((1.0 - self.solve_share) + self.solve_share * growth);
         // Messages per step: ~12 exchanges and reductions outside the
         // solve, 2 halo exchanges and 4 reductions per BiCGSTAB
@@ -222,6 +232,11 @@ impl Model {
         (tp, t1 / (p * tp))
     }
 }
+
+/// A ghost's cost for runs stored without their search share: the search
+/// share of the 3D 200k dam break in `benches/mps_throughput` (15 %, 20 Dec
+/// 2026).
+const GHOST_COST_BENCH: f64 = 0.15;
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -288,6 +303,7 @@ fn run(cli: Cli) -> Result<()> {
                             "case": case.name, "rep": rep, "ranks": ranks, "threads": threads,
                             "wall_seconds": r.wall, "steps": r.steps, "particles": r.particles,
                             "mean_ppe_iterations": r.ppe_iterations, "ppe_solve_share": r.solve_share,
+                            "search_share": r.search_share,
                             "mean_ghosts_per_rank": r.ghosts, "communication_seconds": r.communication,
                         }));
                     }
@@ -301,6 +317,7 @@ fn run(cli: Cli) -> Result<()> {
         let mut t: [Vec<f64>; 3] = Default::default();
         let mut its = [0.0; 3];
         let (mut solve_share, mut ghost, mut particles, mut comm_share) = (0.0, 0.0, 0.0, 0.0);
+        let mut search_share = None;
         for r in raw.iter().filter(|r| r["case"] == case.name) {
             let f = |k: &str| r[k].as_f64().unwrap_or(0.0);
             let (ranks, threads) = (f("ranks") as usize, f("threads") as usize);
@@ -312,6 +329,7 @@ fn run(cli: Cli) -> Result<()> {
             particles = f("particles");
             if k == 0 {
                 solve_share = f("ppe_solve_share");
+                search_share = r["search_share"].as_f64();
             }
             if k == 1 {
                 ghost = f("mean_ghosts_per_rank");
@@ -328,6 +346,7 @@ fn run(cli: Cli) -> Result<()> {
             t: [median(&mut t[0]), median(&mut t[1]), median(&mut t[2])],
             iterations: its,
             solve_share,
+            search_share,
             ghosts: ghost,
             comm_share,
             plane: case.plane,
@@ -372,6 +391,7 @@ fn run(cli: Cli) -> Result<()> {
         dim: 3,
         c: m3.t[0] / m3.particles,
         solve_share: m3.solve_share,
+        ghost_cost: m3.search_share.unwrap_or(GHOST_COST_BENCH),
         iterations_1: m3.iterations[0],
         width,
         alpha,
@@ -383,11 +403,11 @@ fn run(cli: Cli) -> Result<()> {
     writeln!(table)?;
     writeln!(
         table,
-        "Check: the model at 2 ranks for the measured 3D case (slabs, measured iteration growth) gives efficiency {e2:.2}, against {:.2} measured; the difference is what the model leaves out (the scheduler's one share of CPU for our session, the waits for a descheduled rank, hierarchy rebuilds after migrations).",
+        "Check: the model at 2 ranks for the measured 3D case (slabs, measured iteration growth) gives efficiency {e2:.2}, against {:.2} measured; the difference is what the model leaves out (waits for a rank the host descheduled, hierarchy rebuilds after migrations, cache effects of the halved working set).",
         m3.t[0] / (2.0 * m3.t[1])
     )?;
     writeln!(table)?;
-    writeln!(table, "Model (3D, from the 195k case): {:.3e} s per particle-step on one thread, PPE solve share {:.2}, {:.1} PPE iterations; halo {:.1} spacings wide (from the 2-rank ghost count); messages: latency {:.2e} s, {:.2e} s per byte, reduction {:.2e} s (2 ranks, one node). Block-AMG iteration growth measured at 2 ranks: ×{:.2}.", model.c, model.solve_share, model.iterations_1, width, alpha, beta, reduction, growth2)?;
+    writeln!(table, "Model (3D, from the 195k case): {:.3e} s per particle-step on one thread, PPE solve share {:.2}, {:.1} PPE iterations; halo {:.1} spacings wide (from the 2-rank ghost count), a ghost costing {:.2} particle-steps (the search share: the step walks owned particles only); messages: latency {:.2e} s, {:.2e} s per byte, reduction {:.2e} s (2 ranks, one node). Block-AMG iteration growth measured at 2 ranks: ×{:.2}.", model.c, model.solve_share, model.iterations_1, width, model.ghost_cost, alpha, beta, reduction, growth2)?;
     writeln!(table)?;
     writeln!(table, "| N | P | slabs, global AMG | blocks, global AMG | blocks, block AMG (iterations × √P·{:.2}/√2) |", growth2)?;
     writeln!(table, "|---|---|---|---|---|")?;
