@@ -44,11 +44,19 @@ use mpsbem::sim::Simulation;
 
 const BANDS: usize = 4;
 
+/// Depth of the free-surface layer, in spacings: the rows the density test
+/// flags and the two below them.
+const SURFACE_LAYER: f64 = 3.0;
+
 struct Curved {
     /// Time-mean error per depth band (shallow to deep), in ρgH.
     band_error: [f64; BANDS],
     band_samples: [usize; BANDS],
     max_speed_over_sqrt_gh: f64,
+    /// The same over the particles more than [`SURFACE_LAYER`] below the
+    /// top: the water along the curved wall and in the bulk, without the
+    /// free surface and its contact lines with the wall.
+    max_speed_below_surface_layer: f64,
     particles_outside: usize,
     wall_corrections: u64,
     depth: f64,
@@ -106,6 +114,7 @@ fn measure<const D: usize>(
     sim.run_to(settle).map_err(|e| e.to_string())?;
     let (mut sum, mut count) = ([0.0; BANDS], [0usize; BANDS]);
     let mut max_speed: f64 = 0.0;
+    let mut max_below: f64 = 0.0;
     // Sums for the fit of P/(ρg) against depth.
     let (mut n, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
     // Bands cover depths from 2 l0 below the top down to the bottom, as
@@ -136,8 +145,11 @@ fn measure<const D: usize>(
                 outside_count += 1;
             }
         }
-        for u in &p.velocity {
+        for (u, x) in p.velocity.iter().zip(&p.position) {
             max_speed = max_speed.max(u.norm());
+            if top - x[D - 1] > SURFACE_LAYER * l0 {
+                max_below = max_below.max(u.norm());
+            }
         }
     }
     let mut band_error = [0.0; BANDS];
@@ -151,6 +163,7 @@ fn measure<const D: usize>(
         band_error,
         band_samples: count,
         max_speed_over_sqrt_gh: max_speed / (g * depth).sqrt(),
+        max_speed_below_surface_layer: max_below / (g * depth).sqrt(),
         particles_outside: outside_count,
         wall_corrections: sim.wall_corrections,
         depth,
@@ -161,7 +174,7 @@ fn measure<const D: usize>(
 fn report(label: &str, h: &Curved, l0: f64) {
     println!(
         "{label}: H = {:.3} m, top sank {:.2} l0; mean pressure error per depth band (shallow → deep) {:?} rhogH \
-         (samples {:?}); fit: dP/dz = {:.4} rho g, head at the top {:+.2} l0; max speed {:.4} sqrt(gH); outside {}; wall corrections {}",
+         (samples {:?}); fit: dP/dz = {:.4} rho g, head at the top {:+.2} l0; max speed {:.4} sqrt(gH) ({:.4} below the surface layer); outside {}; wall corrections {}",
         h.depth,
         h.top_drop / l0,
         h.band_error.map(|e| (e * 1e4).round() / 1e4),
@@ -169,6 +182,7 @@ fn report(label: &str, h: &Curved, l0: f64) {
         h.slope,
         h.head / l0,
         h.max_speed_over_sqrt_gh,
+        h.max_speed_below_surface_layer,
         h.particles_outside,
         h.wall_corrections
     );
@@ -303,6 +317,39 @@ const WALL_LAYER: &str = "fluid_blocks.0.wall_layer=true";
 /// depth band −2.0 % of ρgH, the centres' −l0/(2H) offset, dP/dz = 1.000
 /// ρg); adding the surface pressure: 0.33; the surface test at 2.1 l0
 /// instead: 0.058; the still-water options without the layer: 0.26.
+/// Below the free-surface layer (more than 3 l0 under the top) the water
+/// along the curved wall and in the bulk stays under the issue's 1 % of
+/// sqrt(gH) over 1–2 s with the still-water options and the wall layer
+/// (0.0085 here, sampled every fifth step): the curved mirrors hold still
+/// water still. What exceeds the bound (the ignored test below, 0.035) is
+/// the surface layer (0.019 from frames every 0.02 s) and above all its
+/// contact lines with the wall (0.034). Below the layer the defaults
+/// reach 0.11 sqrt(gH) and the still-water options with the surface
+/// pressure 0.16 (the other tests here print it), so the bound is not one
+/// any scheme meets.
+#[test]
+fn hydrostatic_circle_2d_still_below_the_surface_layer() {
+    let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
+    sets.push(WALL_LAYER);
+    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &sets);
+    let c = Vector::<2>::new(0.2, 0.2);
+    let h = measure(
+        &mut sim,
+        1.0,
+        2.0,
+        |x| (x - c).norm() >= 0.2,
+        |x| (x[0] - c[0]).abs() < 0.1,
+    )
+    .expect("run");
+    report("2D circle, below the surface layer", &h, sim.params.spacing);
+    check_containment("2D circle", &h);
+    assert!(
+        h.max_speed_below_surface_layer < 0.01,
+        "spurious speed below the surface layer {} sqrt(gH)",
+        h.max_speed_below_surface_layer
+    );
+}
+
 #[test]
 #[ignore = "known failure: still water churns at 0.035 sqrt(gH) in the circle with the still-water options and the wall layer (0.14 with the defaults)"]
 fn hydrostatic_circle_2d_velocities_stay_small() {
