@@ -714,6 +714,46 @@ fn push_sorted_row(
         }
         return diag;
     }
+    // Sorted but for the last entry, which is new: how the PPE rows come
+    // (neighbours in cell order, which after a re-sort by cell is index
+    // order, and the diagonal pushed last). Inserting it is what the sort
+    // below would produce, without sorting.
+    if let Some((&last, head)) = c.split_last() {
+        if head.windows(2).all(|w| w[0] < w[1]) {
+            if let Err(k) = head.binary_search(&last) {
+                let start = out_c.len();
+                let (vh, vl) = (&v[..head.len()], v[head.len()]);
+                out_c.extend_from_slice(&head[..k]);
+                out_c.push(last);
+                out_c.extend_from_slice(&head[k..]);
+                out_v.extend(vh[..k].iter().map(|&x| x as Entry));
+                out_v.push(vl as Entry);
+                out_v.extend(vh[k..].iter().map(|&x| x as Entry));
+                let col = i as u32;
+                if last == col {
+                    diag = Some((start + k, vl));
+                } else if let Ok(m) = head.binary_search(&col) {
+                    let at = if m < k { m } else { m + 1 };
+                    diag = Some((start + at, vh[m]));
+                }
+                return diag;
+            }
+        }
+    }
+    push_row_by_sort(i, c, v, pairs, out_c, out_v)
+}
+
+/// [`push_sorted_row`] by a stable sort of the entries: any order,
+/// duplicates summed.
+fn push_row_by_sort(
+    i: usize,
+    c: &[u32],
+    v: &[f64],
+    pairs: &mut Vec<(u32, f64)>,
+    out_c: &mut Vec<u32>,
+    out_v: &mut Vec<Entry>,
+) -> Option<(usize, f64)> {
+    let mut diag = None;
     pairs.clear();
     pairs.extend(c.iter().copied().zip(v.iter().copied()));
     // Stable sort: duplicates are then summed in push order, deterministically.
@@ -739,4 +779,66 @@ fn push_sorted_row(
     }
     close(out_c, out_v, sum);
     diag
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shortcuts of `push_sorted_row` (sorted rows, rows sorted but for
+    /// a new last entry) give what sorting gives, bit for bit, diagonal
+    /// position included; rows with duplicates or other disorder take the
+    /// sort itself.
+    #[test]
+    fn row_shortcuts_match_the_sort() {
+        let mut seed = 7u64;
+        let mut next = |m: u64| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) % m
+        };
+        let mut pairs = Vec::new();
+        for trial in 0..4000 {
+            let len = 1 + next(20) as usize;
+            let i = next(40) as usize;
+            let mut c: Vec<u32> = (0..len).map(|_| next(40) as u32).collect();
+            match trial % 4 {
+                // Sorted, unique.
+                0 => {
+                    c.sort_unstable();
+                    c.dedup();
+                }
+                // Sorted, unique, then the diagonal (the PPE rows).
+                1 => {
+                    c.sort_unstable();
+                    c.dedup();
+                    c.retain(|&j| j as usize != i);
+                    c.push(i as u32);
+                }
+                // Sorted head, last entry a duplicate of one in it.
+                2 => {
+                    c.sort_unstable();
+                    c.dedup();
+                    let d = c[next(c.len() as u64) as usize];
+                    c.push(d);
+                }
+                // Anything.
+                _ => {}
+            }
+            let v: Vec<f64> = c.iter().map(|_| next(1000) as f64 * 0.001 - 0.4).collect();
+            let (mut fc, mut fv) = (Vec::new(), Vec::new());
+            let (mut sc, mut sv) = (Vec::new(), Vec::new());
+            let fd = push_sorted_row(i, &c, &v, &mut pairs, &mut fc, &mut fv);
+            let sd = push_row_by_sort(i, &c, &v, &mut pairs, &mut sc, &mut sv);
+            assert_eq!(fc, sc, "row {c:?}");
+            let bits = |x: &[Entry]| x.iter().map(|e| e.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fv), bits(&sv), "row {c:?}");
+            assert_eq!(
+                fd.map(|(k, x)| (k, x.to_bits())),
+                sd.map(|(k, x)| (k, x.to_bits())),
+                "row {c:?}, diagonal {i}"
+            );
+        }
+    }
 }
