@@ -40,6 +40,8 @@ pub struct Simulation<const D: usize> {
     pub sort_interval: usize,
     /// Phase times summed over the run.
     pub times: PhaseTimes,
+    /// The part of `times` spent in communication calls (on ranks).
+    pub waits: PhaseTimes,
     pub wall_corrections: u64,
     pub last: StepStats,
 }
@@ -93,6 +95,7 @@ impl<const D: usize> Simulation<D> {
             probes: setup.probes,
             sort_interval: setup.sort_interval,
             times: PhaseTimes::default(),
+            waits: PhaseTimes::default(),
             wall_corrections: 0,
             last: StepStats::default(),
         }
@@ -164,6 +167,7 @@ impl<const D: usize> Simulation<D> {
         self.time += dt;
         self.steps += 1;
         self.times.add(&stats.times);
+        self.waits.add(&stats.waits);
         self.wall_corrections += stats.wall_corrections as u64;
         self.last = stats;
         self.sample_averages();

@@ -74,6 +74,9 @@ pub struct StepStats {
     pub surface_particles: usize,
     pub wall_corrections: usize,
     pub times: PhaseTimes,
+    /// The part of `times` spent in communication calls (0 without a
+    /// communicator that times them, `parallel::TimedComm`).
+    pub waits: PhaseTimes,
 }
 
 /// Why a step failed. The caller still holds the last good state's output.
@@ -91,11 +94,33 @@ pub enum StepFailure {
     OtherRank,
 }
 
-fn elapsed(t: &mut Instant) -> f64 {
-    let now = Instant::now();
-    let s = (now - *t).as_secs_f64();
-    *t = now;
-    s
+/// Wall time and time in communication calls since the last lap.
+struct PhaseClock<'c> {
+    comm: &'c dyn Comm,
+    at: Instant,
+    communicated: f64,
+}
+
+impl<'c> PhaseClock<'c> {
+    fn start(comm: &'c dyn Comm) -> Self {
+        PhaseClock {
+            comm,
+            at: Instant::now(),
+            communicated: comm.communication().map_or(0.0, |(s, _)| s),
+        }
+    }
+
+    /// Adds the lap's wall seconds to `time` and the part of them spent in
+    /// communication calls (messages and waits for other ranks) to `waits`.
+    fn lap(&mut self, time: &mut f64, waits: &mut f64) {
+        let now = Instant::now();
+        *time += (now - self.at).as_secs_f64();
+        self.at = now;
+        if let Some((s, _)) = self.comm.communication() {
+            *waits += s - self.communicated;
+            self.communicated = s;
+        }
+    }
 }
 
 /// Advances the state by `dt`. On entry the search structures match the
@@ -123,7 +148,7 @@ pub fn advance_with<const D: usize>(
     ex: &mut dyn StepExchange<D>,
 ) -> Result<StepStats, StepFailure> {
     let mut stats = StepStats::default();
-    let mut t = Instant::now();
+    let mut clock = PhaseClock::start(comm);
     let total = state.particles.len();
     let owned = ex.owned(total);
 
@@ -155,18 +180,18 @@ pub fn advance_with<const D: usize>(
         .par_iter_mut()
         .zip(state.particles.velocity.par_iter())
         .for_each(|(x, u)| *x += u * dt);
-    stats.times.explicit += elapsed(&mut t);
+    clock.lap(&mut stats.times.explicit, &mut stats.waits.explicit);
 
     state.refresh_search();
     stats.wall_corrections += keep_inside_walls(state, 0.2 * params.spacing, &*ex);
-    stats.times.search += elapsed(&mut t);
+    clock.lap(&mut stats.times.search, &mut stats.waits.search);
 
     // 2. Collisions at x*.
     if let Some(c) = params.collision {
         collide(state, c.distance, c.restitution, dt, owned);
         ex.vectors(comm, &mut state.particles.velocity);
         ex.vectors(comm, &mut state.particles.position);
-        stats.times.explicit += elapsed(&mut t);
+        clock.lap(&mut stats.times.explicit, &mut stats.waits.explicit);
     }
 
     // 3. Number density, free surface and the PPE rows at x*, in one walk
@@ -253,7 +278,7 @@ pub fn advance_with<const D: usize>(
     };
     drop(samples);
     stats.surface_particles = surface[..owned].iter().filter(|&&s| s).count();
-    stats.times.density += elapsed(&mut t);
+    clock.lap(&mut stats.times.density, &mut stats.waits.density);
 
     // 4. Pressure Poisson equation.
     let mut b = ppe::source(params, &n_star, &surface, &velocity_term, &start, dt);
@@ -261,7 +286,7 @@ pub fn advance_with<const D: usize>(
         free_surface::fold_dirichlet(&a, &surface, &dirichlet, &mut b);
     }
     ppe::apply_surface(&mut a, &surface).map_err(|e| StepFailure::Matrix(e.to_string()))?;
-    stats.times.assembly += elapsed(&mut t);
+    clock.lap(&mut stats.times.assembly, &mut stats.waits.assembly);
     let mut p = std::mem::take(&mut state.particles.pressure);
     for (i, (pi, &s)) in p.iter_mut().zip(&surface).enumerate() {
         if s {
@@ -269,7 +294,7 @@ pub fn advance_with<const D: usize>(
         }
     }
     let solve = ex.solve_pressure(comm, solver, a, &b, &mut p);
-    stats.times.solve += elapsed(&mut t);
+    clock.lap(&mut stats.times.solve, &mut stats.waits.solve);
     let solve = solve?;
     stats.ppe_iterations = solve.iterations;
     stats.ppe_relative_residual = solve.relative_residual;
@@ -352,7 +377,7 @@ pub fn advance_with<const D: usize>(
     ex.vectors(comm, &mut state.particles.velocity);
     ex.vectors(comm, &mut state.particles.position);
     stats.wall_corrections += keep_inside_walls(state, 0.2 * params.spacing, &*ex);
-    stats.times.correction += elapsed(&mut t);
+    clock.lap(&mut stats.times.correction, &mut stats.waits.correction);
 
     let check = check_finite_and_inside(state);
     if ex.failed_anywhere(comm, check.is_err()) {
@@ -360,7 +385,7 @@ pub fn advance_with<const D: usize>(
         return Err(StepFailure::OtherRank);
     }
     ex.settle(comm, state);
-    stats.times.search += elapsed(&mut t);
+    clock.lap(&mut stats.times.search, &mut stats.waits.search);
     Ok(stats)
 }
 

@@ -216,16 +216,19 @@ impl<const D: usize> RankedSimulation<D> {
         // and every rank's with its owned count: a rank that waits much
         // longer than the others has less work (the cut is off balance).
         let comm_time = self.comm().communication();
-        let t = &self.sim.times;
+        // Per phase, the seconds outside communication calls: the work
+        // of each rank, which is where an imbalance shows (wall seconds
+        // per phase are alike on every rank, waits included).
+        let (t, w) = (&self.sim.times, &self.sim.waits);
         let mine = [
             comm_time.map_or(0.0, |(sec, _)| sec).to_bits(),
             self.ex.n_owned() as u64,
-            t.search.to_bits(),
-            t.explicit.to_bits(),
-            t.density.to_bits(),
-            t.assembly.to_bits(),
-            t.solve.to_bits(),
-            t.correction.to_bits(),
+            (t.search - w.search).to_bits(),
+            (t.explicit - w.explicit).to_bits(),
+            (t.density - w.density).to_bits(),
+            (t.assembly - w.assembly).to_bits(),
+            (t.solve - w.solve).to_bits(),
+            (t.correction - w.correction).to_bits(),
         ];
         let by_rank = self.comm().all_gather_u64(&mine);
         let Some(w) = writer.as_mut() else {
@@ -266,13 +269,13 @@ impl<const D: usize> RankedSimulation<D> {
         }
         let owned: Vec<u64> = by_rank.chunks(8).map(|c| c[1]).collect();
         s.insert_extra("owned_particles_by_rank", owned);
-        // Phase seconds (search, explicit, density, assembly, solve,
-        // correction) per rank, waits inside the phases included.
+        // Work seconds per phase (search, explicit, density, assembly,
+        // solve, correction) per rank, communication calls excluded.
         let phases: Vec<Vec<f64>> = by_rank
             .chunks(8)
             .map(|c| c[2..].iter().map(|&b| f64::from_bits(b)).collect())
             .collect();
-        s.insert_extra("phase_seconds_by_rank", phases);
+        s.insert_extra("work_seconds_by_rank", phases);
         output::write_json(&out.join("summary.json"), &s)?;
         Ok(Some(s))
     }
