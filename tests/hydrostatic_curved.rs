@@ -320,10 +320,12 @@ const WALL_LAYER: &str = "fluid_blocks.0.wall_layer=true";
 /// Below the free-surface layer (more than 3 l0 under the top) the water
 /// along the curved wall and in the bulk stays under the 1 % of
 /// sqrt(gH) over 1–2 s with the still-water options and the wall layer
-/// (0.0085 here, sampled every fifth step): the curved mirrors hold still
-/// water still. What exceeds the bound (the ignored test below, 0.035) is
-/// the surface layer (0.019 from frames every 0.02 s) and above all its
-/// contact lines with the wall (0.034). Below the layer the defaults
+/// (0.0085 here, sampled every fifth step), while the surface layer
+/// (0.019 from frames every 0.02 s) and above all its contact lines with
+/// the wall (0.034) exceed it (the ignored test below, 0.035). The motion
+/// starts there and spreads down later: below the layer 0.014 over
+/// 2–3.5 s and 0.03 over 3.5–5 s (frames every 0.05 s), so this bounds the
+/// first second after settling, not a steady state. Below the layer the defaults
 /// reach 0.11 sqrt(gH) and the still-water options with the surface
 /// pressure 0.16 (the other tests here print it), so the bound is not one
 /// any scheme meets.
