@@ -26,6 +26,7 @@ pub mod bem;
 pub mod boundary;
 pub mod case;
 pub mod dim;
+pub mod exit;
 pub mod geometry;
 pub mod kernel;
 pub mod linalg;

@@ -68,13 +68,7 @@ enum Which {
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    mpsbem::exit::report(run(Cli::parse()))
 }
 
 struct Opts {

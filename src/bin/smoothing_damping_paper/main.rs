@@ -168,13 +168,7 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    mpsbem::exit::report(run(Cli::parse()))
 }
 
 fn run(cli: Cli) -> Result<()> {
