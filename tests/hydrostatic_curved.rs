@@ -299,6 +299,49 @@ const SURFACE_PRESSURE: &str = "mps.surface_pressure=(max_depth: 2.0, scan: None
 /// wall flagged free surface at the start.
 const WALL_LAYER: &str = "fluid_blocks.0.wall_layer=true";
 
+/// The circle with the best measured options (the still-water options and
+/// the wall layer, P = 0 at the centres), settled over 1 s and measured
+/// over the next; and its spacing.
+fn circle_with_still_water_options() -> (Curved, f64) {
+    let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
+    sets.push(WALL_LAYER);
+    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &sets);
+    let c = Vector::<2>::new(0.2, 0.2);
+    let h = measure(
+        &mut sim,
+        1.0,
+        2.0,
+        |x| (x - c).norm() >= 0.2,
+        |x| (x[0] - c[0]).abs() < 0.1,
+    )
+    .expect("run");
+    (h, sim.params.spacing)
+}
+
+/// Below the free-surface layer (more than 3 l0 under the top) the water
+/// along the curved wall and in the bulk stays under the issue's 1 % of
+/// sqrt(gH) over 1–2 s with the still-water options and the wall layer
+/// (0.0085 here, sampled every fifth step), while the surface layer
+/// (0.019 from frames every 0.02 s) and above all its contact lines with
+/// the wall (0.034) exceed it (the ignored test below, 0.035). The motion
+/// starts there and spreads down later: below the layer 0.014 over
+/// 2–3.5 s and 0.03 over 3.5–5 s (frames every 0.05 s), so this bounds the
+/// first second after settling, not a steady state. Below the layer the defaults
+/// reach 0.11 sqrt(gH) and the still-water options with the surface
+/// pressure 0.16 (the other tests here print it), so the bound is not one
+/// any scheme meets.
+#[test]
+fn hydrostatic_circle_2d_still_below_the_surface_layer() {
+    let (h, l0) = circle_with_still_water_options();
+    report("2D circle, below the surface layer", &h, l0);
+    check_containment("2D circle", &h);
+    assert!(
+        h.max_speed_below_surface_layer < 0.01,
+        "spurious speed below the surface layer {} sqrt(gH)",
+        h.max_speed_below_surface_layer
+    );
+}
+
 /// The issue's bound on spurious flow in the curved tank (1 % of sqrt(gH)).
 /// Not met: 0.07–0.14 sqrt(gH) over 1–2 s with the defaults; 0.10 with the
 /// corrected gradient and hydrostatic mirrors, slowly decaying (≈ 0.04 by
@@ -317,57 +360,11 @@ const WALL_LAYER: &str = "fluid_blocks.0.wall_layer=true";
 /// depth band −2.0 % of ρgH, the centres' −l0/(2H) offset, dP/dz = 1.000
 /// ρg); adding the surface pressure: 0.33; the surface test at 2.1 l0
 /// instead: 0.058; the still-water options without the layer: 0.26.
-/// Below the free-surface layer (more than 3 l0 under the top) the water
-/// along the curved wall and in the bulk stays under the issue's 1 % of
-/// sqrt(gH) over 1–2 s with the still-water options and the wall layer
-/// (0.0085 here, sampled every fifth step), while the surface layer
-/// (0.019 from frames every 0.02 s) and above all its contact lines with
-/// the wall (0.034) exceed it (the ignored test below, 0.035). The motion
-/// starts there and spreads down later: below the layer 0.014 over
-/// 2–3.5 s and 0.03 over 3.5–5 s (frames every 0.05 s), so this bounds the
-/// first second after settling, not a steady state. Below the layer the defaults
-/// reach 0.11 sqrt(gH) and the still-water options with the surface
-/// pressure 0.16 (the other tests here print it), so the bound is not one
-/// any scheme meets.
-#[test]
-fn hydrostatic_circle_2d_still_below_the_surface_layer() {
-    let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
-    sets.push(WALL_LAYER);
-    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &sets);
-    let c = Vector::<2>::new(0.2, 0.2);
-    let h = measure(
-        &mut sim,
-        1.0,
-        2.0,
-        |x| (x - c).norm() >= 0.2,
-        |x| (x[0] - c[0]).abs() < 0.1,
-    )
-    .expect("run");
-    report("2D circle, below the surface layer", &h, sim.params.spacing);
-    check_containment("2D circle", &h);
-    assert!(
-        h.max_speed_below_surface_layer < 0.01,
-        "spurious speed below the surface layer {} sqrt(gH)",
-        h.max_speed_below_surface_layer
-    );
-}
-
 #[test]
 #[ignore = "known failure: still water churns at 0.035 sqrt(gH) in the circle with the still-water options and the wall layer (0.14 with the defaults)"]
 fn hydrostatic_circle_2d_velocities_stay_small() {
-    let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
-    sets.push(WALL_LAYER);
-    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &sets);
-    let c = Vector::<2>::new(0.2, 0.2);
-    let h = measure(
-        &mut sim,
-        1.0,
-        2.0,
-        |x| (x - c).norm() >= 0.2,
-        |x| (x[0] - c[0]).abs() < 0.1,
-    )
-    .expect("run");
-    report("2D circle", &h, sim.params.spacing);
+    let (h, l0) = circle_with_still_water_options();
+    report("2D circle", &h, l0);
     assert!(
         h.max_speed_over_sqrt_gh < 0.01,
         "spurious speed {} sqrt(gH)",
