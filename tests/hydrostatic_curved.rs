@@ -229,8 +229,8 @@ fn check_containment(label: &str, h: &Curved) {
 }
 
 /// The circular tank with the given overrides, settled over 1 s and
-/// measured over the next: band means and the fit against depth.
-fn check_circle_2d(label: &str, sets: &[&str]) {
+/// measured over the next; and its spacing.
+fn circle_2d(sets: &[&str]) -> (Curved, f64) {
     let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", sets);
     let c = Vector::<2>::new(0.2, 0.2);
     let h = measure(
@@ -241,7 +241,13 @@ fn check_circle_2d(label: &str, sets: &[&str]) {
         |x| (x[0] - c[0]).abs() < 0.1,
     )
     .expect("run");
-    let l0 = sim.params.spacing;
+    (h, sim.params.spacing)
+}
+
+/// The circular tank with the given overrides, settled over 1 s and
+/// measured over the next: band means and the fit against depth.
+fn check_circle_2d(label: &str, sets: &[&str]) {
+    let (h, l0) = circle_2d(sets);
     report(label, &h, l0);
     check_bands(label, &h);
     check_fit(label, &h, l0);
@@ -305,17 +311,7 @@ const WALL_LAYER: &str = "fluid_blocks.0.wall_layer=true";
 fn circle_with_still_water_options() -> (Curved, f64) {
     let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
     sets.push(WALL_LAYER);
-    let mut sim = common::sim2("cases2d/hydrostatic_circle.ron", &sets);
-    let c = Vector::<2>::new(0.2, 0.2);
-    let h = measure(
-        &mut sim,
-        1.0,
-        2.0,
-        |x| (x - c).norm() >= 0.2,
-        |x| (x[0] - c[0]).abs() < 0.1,
-    )
-    .expect("run");
-    (h, sim.params.spacing)
+    circle_2d(&sets)
 }
 
 /// Below the free-surface layer (more than 3 l0 under the top) the water
