@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 use mpsbem::case::{load_case, Case, Source};
 use mpsbem::dim::{Dim, Dimension};
 use mpsbem::geometry::Generators;
+use mpsbem::parallel::DecompositionKind;
 use mpsbem::sim::Simulation;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -40,6 +41,11 @@ enum Command {
         /// Override a case field by its path, e.g. --set time.end=0.2 --set spacing=0.005.
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
+        /// On several MPI ranks: how space is shared. `auto` takes whichever
+        /// of slabs and bisection boxes gives fewer ghost particles (slabs
+        /// on two ranks). Ignored on one rank.
+        #[arg(long, value_enum, default_value_t = DecompositionKind::Auto)]
+        decomposition: DecompositionKind,
     },
     /// Run a parameter study: every variant of a base case, then study.csv and plots.
     Study {
@@ -126,6 +132,7 @@ fn dispatch(cmd: Command, ranks: Option<Ranks>) -> Result<()> {
             out,
             quiet,
             set,
+            decomposition,
         } => {
             let (c, text) = load_case(&case, &set)?;
             let out = out.unwrap_or_else(|| default_out(&case));
@@ -143,8 +150,8 @@ fn dispatch(cmd: Command, ranks: Option<Ranks>) -> Result<()> {
             match (c.dim, ranks) {
                 (2, None) => run::<2>(&c, &src, &out, quiet),
                 (3, None) => run::<3>(&c, &src, &out, quiet),
-                (2, Some(r)) => run_ranked::<2>(&c, &src, &out, quiet, r),
-                (3, Some(r)) => run_ranked::<3>(&c, &src, &out, quiet, r),
+                (2, Some(r)) => run_ranked::<2>(&c, &src, &out, quiet, r, decomposition),
+                (3, Some(r)) => run_ranked::<3>(&c, &src, &out, quiet, r, decomposition),
                 (d, _) => bail!("{}: dim: {d} is not supported; use 2 or 3", src.at("dim")),
             }
         }
@@ -428,14 +435,15 @@ fn report_done(summary: &mpsbem::output::RunSummary, on: &str) {
     }
 }
 
-/// `run` on several MPI ranks: every rank sets the case up, keeps its slab
-/// and steps it; rank 0 writes the gathered output.
+/// `run` on several MPI ranks: every rank sets the case up, keeps its
+/// region and steps it; rank 0 writes the probes and the summary.
 fn run_ranked<const D: usize>(
     c: &Case,
     src: &Source,
     out: &Path,
     quiet: bool,
     comm: Ranks,
+    decomposition: DecompositionKind,
 ) -> Result<()>
 where
     Dim<D>: Dimension + Generators<D>,
@@ -454,7 +462,7 @@ where
             out.display()
         );
     }
-    let mut sim = RankedSimulation::new(s, comm, Some(RebalancePolicy::default()))?;
+    let mut sim = RankedSimulation::new(s, comm, decomposition, Some(RebalancePolicy::default()))?;
     let summary = mpsbem::parallel::run_on_pool(|| sim.run(out, quiet))?;
     if let (Some(summary), false) = (summary, quiet) {
         report_done(&summary, &format!(" on {size} ranks"));

@@ -82,7 +82,7 @@ fn distributed_bicgstab_matches_serial_within_bound() {
 fn three_d_migration_and_halo() {
     use mpsbem::dim::Vector;
     use mpsbem::linalg::testmat::perturbed_lattice;
-    use mpsbem::parallel::{balanced_slabs, migrate, HaloPlan};
+    use mpsbem::parallel::{balanced_slabs, migrate, Decomposition, HaloPlan};
     use mpsbem::particles::Particles;
     let c = perturbed_lattice([18, 6, 6], 0.25, 5);
     let v = |p: &[f64; 3]| Vector::<3>::new(p[0], p[1], p[2]);
@@ -113,7 +113,7 @@ fn three_d_migration_and_halo() {
             if seen.iter().any(|&s| s != 1.0) {
                 return Err("an id is lost or duplicated".into());
             }
-            let plan = HaloPlan::slab(comm, &layout, &part.position, h);
+            let plan = HaloPlan::for_layout(comm, &layout, &part.position, h);
             let gid = plan.extend(comm, &part.id);
             let gpos = plan.extend(comm, &part.position);
             for k in plan.n_owned..plan.n_total() {

@@ -2,7 +2,8 @@
 //! needed) against the serial step: same particles, same fields within a
 //! bound set by the PPE tolerance, every global id exactly once after every
 //! step's migration, and rebalancing (slabs re-cut as the dam break moves
-//! the water sideways) changing nothing beyond that bound.
+//! the water sideways) changing nothing beyond that bound; then the same
+//! on four ranks cut into bisection boxes.
 //!
 //! The bound. Each PPE solve stops at a relative residual below `tol`
 //! (1e-10 here, set by the tests); the serial global AMG and the per-rank
@@ -24,7 +25,7 @@
 mod common;
 
 use mpsbem::case::Setup;
-use mpsbem::parallel::{Comm, RankedSimulation, RebalancePolicy, ThreadComm};
+use mpsbem::parallel::{Comm, DecompositionKind, RankedSimulation, RebalancePolicy, ThreadComm};
 use mpsbem::particles::Particles;
 use mpsbem::sim::Simulation;
 use std::collections::HashMap;
@@ -81,18 +82,35 @@ fn check_ids(comm: &dyn Comm, ids: &[u64], n: usize, step: u64) {
     }
 }
 
-/// Runs `steps` steps on `ranks` thread ranks; returns rank 0's gathered
-/// fields and the summed migration / rebalance counts.
+/// Runs `steps` steps on `ranks` thread ranks cut into slabs; returns rank
+/// 0's gathered fields and the summed migration / rebalance counts.
 fn ranked<const D: usize>(
     setup: impl Fn() -> Setup<D> + Sync,
     ranks: usize,
     steps: usize,
     rebalance: Option<RebalancePolicy>,
 ) -> (Fields<D>, u64, u64, u64) {
+    ranked_as(setup, ranks, DecompositionKind::Slabs, steps, rebalance)
+}
+
+/// [`ranked`] with the decomposition `kind`, which the run must use (a
+/// bisection run that fell back to slabs would show nothing new).
+fn ranked_as<const D: usize>(
+    setup: impl Fn() -> Setup<D> + Sync,
+    ranks: usize,
+    kind: DecompositionKind,
+    steps: usize,
+    rebalance: Option<RebalancePolicy>,
+) -> (Fields<D>, u64, u64, u64) {
     let out = ThreadComm::run_owned(ranks, |c| {
         let s = setup();
         let n = s.particles.len();
-        let mut sim = RankedSimulation::new(s, Box::new(c), rebalance).expect("ranked setup");
+        let mut sim = RankedSimulation::new(s, Box::new(c), kind, rebalance).expect("ranked setup");
+        let expected = match kind {
+            DecompositionKind::Bisection => "bisection",
+            _ => "slabs",
+        };
+        assert_eq!(sim.ex.layout.name(), expected);
         check_ids(sim.comm(), sim.owned_ids(), n, 0);
         for k in 0..steps {
             sim.step().expect("step");
@@ -292,6 +310,63 @@ fn dam_break_3d_on_two_and_three_ranks_matches_serial() {
     ranks_match_serial("3D", &reference, setup, steps, (l0, u0, p0));
 }
 
+/// Bisection boxes: four ranks cut the 2D column into quadrants (one cut
+/// across its height, then one across each half's width), so every box
+/// has two face neighbours and one corner neighbour, and particles cross
+/// both kinds of boundary; the 3D column likewise on four ranks. Same
+/// bound as slabs (module docs): the layout changes which rank sums which
+/// neighbour, not what is summed. With rebalancing at 1 %, the boxes are
+/// re-cut as the column collapses.
+#[test]
+fn bisection_boxes_on_four_ranks_match_serial() {
+    let (l0, u0, p0) = scales_2d();
+    let steps = 150;
+    let reference = serial(&mut common::sim2(DAM_2D, SETS_2D), steps);
+    for policy in [None, Some(RebalancePolicy { threshold: 1.01 })] {
+        let (f, moved, rebalances, exceeded) = ranked_as(
+            || common::setup2(DAM_2D, SETS_2D),
+            4,
+            DecompositionKind::Bisection,
+            steps,
+            policy,
+        );
+        let (dx, du, dp) = differences(&reference, &f);
+        println!(
+            "2D, 4 bisection boxes, {rebalances} re-cuts: |dx| {:.2e} l0, |du| {:.2e} sqrt(gH), |dp| {:.2e} rho g H; {moved} migrations",
+            dx / l0,
+            du / u0,
+            dp / p0
+        );
+        assert_eq!(exceeded, 0, "halo margin exceeded");
+        assert!(moved > 0, "no particle crossed a box boundary");
+        if policy.is_some() {
+            assert!(rebalances > 0, "the boxes were never re-cut");
+        }
+        within_bound(4, (dx / l0, du / u0, dp / p0));
+    }
+    let h: f64 = 0.292;
+    let steps = 60;
+    let (l0, u0, p0) = (0.01825, (9.81 * h).sqrt(), 1000.0 * 9.81 * h);
+    let reference = serial(&mut common::sim3(DAM_3D, SETS_3D), steps);
+    let (f, moved, _, exceeded) = ranked_as(
+        || common::setup3(DAM_3D, SETS_3D),
+        4,
+        DecompositionKind::Bisection,
+        steps,
+        None,
+    );
+    let (dx, du, dp) = differences(&reference, &f);
+    println!(
+        "3D, 4 bisection boxes: |dx| {:.2e} l0, |du| {:.2e} sqrt(gH), |dp| {:.2e} rho g H; {moved} migrations",
+        dx / l0,
+        du / u0,
+        dp / p0
+    );
+    assert_eq!(exceeded, 0, "halo margin exceeded");
+    assert!(moved > 0, "no particle crossed a box boundary");
+    within_bound(4, (dx / l0, du / u0, dp / p0));
+}
+
 /// Ids of a `.vtu` frame, exactly (the `id` array is Int64).
 fn frame_ids(path: &std::path::Path) -> Vec<i64> {
     let f = mpsbem::output::read_vtu(path).expect("frame reads");
@@ -305,7 +380,8 @@ fn frame_ids(path: &std::path::Path) -> Vec<i64> {
 fn run_with_output(ranks: usize, out: &std::path::Path, sets: &[&str]) -> Vec<String> {
     ThreadComm::run_owned(ranks, |c| {
         let s = common::setup2(DAM_2D, sets);
-        let mut sim = RankedSimulation::new(s, Box::new(c), None).expect("ranked setup");
+        let mut sim = RankedSimulation::new(s, Box::new(c), DecompositionKind::Slabs, None)
+            .expect("ranked setup");
         sim.run(out, true).expect("run with output");
     });
     let pvd = mpsbem::output::PvdCollection::load(out.join("particles.pvd"), f64::INFINITY)

@@ -46,12 +46,6 @@ impl SlabLayout {
         self.cuts.partition_point(|&c| c <= x)
     }
 
-    /// The rank owning point `p`.
-    #[inline]
-    pub fn owner_of<const D: usize>(&self, p: &Vector<D>) -> usize {
-        self.owner(p[self.axis])
-    }
-
     /// `[lo, hi)` of rank r's slab.
     pub fn bounds(&self, r: usize) -> (f64, f64) {
         let lo = if r == 0 {
@@ -87,6 +81,39 @@ impl SlabLayout {
                 gap <= width
             })
             .collect()
+    }
+}
+
+/// How ranks share space: who owns a point, and whose region a halo of
+/// some width reaches. Implemented by slabs, by bisection boxes and by the
+/// run's [`Layout`](super::Layout), which is one of the two.
+pub trait Decomposition<const D: usize> {
+    fn ranks(&self) -> usize;
+    /// The rank owning point `p`.
+    fn owner_of(&self, p: &Vector<D>) -> usize;
+    /// Whether `p` lies within `width` of rank q's region (closed: a
+    /// particle exactly `width` away is included, since the halo must hold
+    /// everything a neighbour sum can reach). May be a superset.
+    fn near(&self, q: usize, p: &Vector<D>, width: f64) -> bool;
+    /// Ranks other than r whose region comes within `width` of r's.
+    /// Symmetric (q is a peer of r iff r is a peer of q), as
+    /// [`Comm::exchange`] requires.
+    fn peers(&self, r: usize, width: f64) -> Vec<usize>;
+}
+
+impl<const D: usize> Decomposition<D> for SlabLayout {
+    fn ranks(&self) -> usize {
+        SlabLayout::ranks(self)
+    }
+    fn owner_of(&self, p: &Vector<D>) -> usize {
+        self.owner(p[self.axis])
+    }
+    /// Along the axis only: a superset of the points within `width` in space.
+    fn near(&self, q: usize, p: &Vector<D>, width: f64) -> bool {
+        self.within(q, p[self.axis], width)
+    }
+    fn peers(&self, r: usize, width: f64) -> Vec<usize> {
+        SlabLayout::peers(self, r, width)
     }
 }
 

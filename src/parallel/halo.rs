@@ -1,5 +1,5 @@
 //! Halo (ghost) particles: copies of the neighbours' particles within the
-//! largest influence radius of this rank's slab, so that every neighbour
+//! largest influence radius of this rank's region, so that every neighbour
 //! sum over an owned particle can run locally.
 //!
 //! Layout: a per-particle array holds the `n_owned` owned entries first,
@@ -12,7 +12,7 @@
 //! ghost's pressure) are not computed on ghosts: the owner computes them
 //! and the plan re-exchanges them, which keeps the halo one radius wide.
 
-use super::decomposition::SlabLayout;
+use super::decomposition::Decomposition;
 use super::Comm;
 use crate::dim::Vector;
 
@@ -132,30 +132,31 @@ impl HaloPlan {
     }
 
     /// Collective: the halo of width `width` (the largest influence radius)
-    /// for slabs `layout`, given this rank's owned `positions` — which must
-    /// all lie in this rank's slab (call after [`migrate`](super::migrate())).
-    /// A particle goes to every peer whose slab it is within `width` of
-    /// along the axis, a superset of those within `width` in space.
-    pub fn slab<const D: usize>(
+    /// for `layout`, given this rank's owned `positions` — which must all
+    /// lie in this rank's region (call after [`migrate`](super::migrate())).
+    /// A particle goes to every peer whose region it is
+    /// [`near`](Decomposition::near) (slabs: within `width` along the
+    /// axis, a superset of those within `width` in space; boxes: within
+    /// `width` in space).
+    pub fn for_layout<const D: usize>(
         comm: &dyn Comm,
-        layout: &SlabLayout,
+        layout: &impl Decomposition<D>,
         positions: &[Vector<D>],
         width: f64,
     ) -> Self {
         assert_eq!(
             layout.ranks(),
             comm.size(),
-            "HaloPlan::slab: layout has {} slabs for {} ranks",
+            "HaloPlan::for_layout: layout has {} regions for {} ranks",
             layout.ranks(),
             comm.size()
         );
         let peers = layout.peers(comm.rank(), width);
-        let a = layout.axis;
         let send = peers
             .iter()
             .map(|&q| {
                 (0..positions.len() as u32)
-                    .filter(|&i| layout.within(q, positions[i as usize][a], width))
+                    .filter(|&i| layout.near(q, &positions[i as usize], width))
                     .collect()
             })
             .collect();

@@ -1,4 +1,4 @@
-//! Migration: particles that left this rank's slab move, with every field,
+//! Migration: particles that left this rank's region move, with every field,
 //! to the rank that owns their new position. Global ids travel with them,
 //! so a particle keeps its id for the whole run.
 //!
@@ -6,20 +6,20 @@
 //! then the arrivals by ascending source rank, each in its sender's order.
 //! Deterministic, so a run on P ranks repeats itself bit for bit.
 
-use super::decomposition::SlabLayout;
+use super::decomposition::Decomposition;
 use super::halo::Word;
 use super::Comm;
 use crate::dim::Vector;
 use crate::particles::Particles;
 
 /// A structure of arrays that can send its items between ranks.
-pub trait Migratable {
+pub trait Migratable<const D: usize> {
     fn len(&self) -> usize;
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
-    /// Coordinate of item `i` along `axis` (decides its owner).
-    fn coordinate(&self, i: usize, axis: usize) -> f64;
+    /// Position of item `i` (decides its owner).
+    fn position(&self, i: usize) -> Vector<D>;
     /// Words per item (fixed for a given type and dimension).
     fn words(&self) -> usize;
     /// Appends item `i`'s words.
@@ -30,12 +30,12 @@ pub trait Migratable {
     fn push_packed(&mut self, w: &[u64]);
 }
 
-impl<const D: usize> Migratable for Particles<D> {
+impl<const D: usize> Migratable<D> for Particles<D> {
     fn len(&self) -> usize {
         self.position.len()
     }
-    fn coordinate(&self, i: usize, axis: usize) -> f64 {
-        self.position[i][axis]
+    fn position(&self, i: usize) -> Vector<D> {
+        self.position[i]
     }
     fn words(&self) -> usize {
         2 * D + 4
@@ -84,20 +84,20 @@ impl<const D: usize> Migratable for Particles<D> {
 pub struct MigrationStats {
     pub sent: usize,
     pub received: usize,
-    /// Some particle went beyond the adjacent slabs (after a re-cut, or a
-    /// slab thinner than one step's motion), so every rank exchanged with
-    /// every other rank this time.
+    /// Some particle went beyond the regions touching its rank's (after a
+    /// re-cut, or a region thinner than one step's motion), so every rank
+    /// exchanged with every other rank this time.
     pub all_to_all: bool,
 }
 
-/// Collective: moves every item of `items` whose coordinate lies outside
-/// this rank's slab to its owner. Usually only the adjacent slabs receive
+/// Collective: moves every item of `items` whose position lies outside
+/// this rank's region to its owner. Usually only the touching regions receive
 /// (particles move less than a spacing per step); when any rank has an
 /// item for a farther rank, all ranks switch to an exchange with everyone,
 /// decided together so the peer sets stay symmetric.
-pub fn migrate<T: Migratable>(
+pub fn migrate<const D: usize, T: Migratable<D>>(
     comm: &dyn Comm,
-    layout: &SlabLayout,
+    layout: &impl Decomposition<D>,
     items: &mut T,
 ) -> MigrationStats {
     let (rank, size) = (comm.rank(), comm.size());
@@ -111,9 +111,11 @@ pub fn migrate<T: Migratable>(
         return MigrationStats::default();
     }
     let dest: Vec<usize> = (0..items.len())
-        .map(|i| layout.owner(items.coordinate(i, layout.axis)))
+        .map(|i| layout.owner_of(&items.position(i)))
         .collect();
-    let adjacent = |q: usize| q + 1 == rank || q == rank + 1;
+    // The regions touching this rank's (a symmetric relation).
+    let touching = layout.peers(rank, 0.0);
+    let adjacent = |q: usize| touching.binary_search(&q).is_ok();
     let far = dest.iter().any(|&q| q != rank && !adjacent(q));
     let all_to_all = comm.any(far);
     let peers: Vec<usize> = (0..size)

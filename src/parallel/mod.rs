@@ -4,35 +4,43 @@
 //! costs nothing: every call returns its argument.
 //!
 //! - [`decomposition`]: slabs along the longest axis, cut to balance load;
+//! - [`bisection`](mod@bisection): boxes by recursive coordinate bisection;
+//! - [`Layout`]: the run's choice of the two (by default the smaller halo);
 //! - [`halo`]: ghost copies of the neighbours' particles, [`HaloComm`];
 //! - [`migrate`](mod@migrate): particles that left the slab move to their owner;
 //! - [`StepExchange`]: the few points where the time step talks to other
-//!   ranks ([`NoExchange`] in serial, [`SlabExchange`] on slabs);
+//!   ranks ([`NoExchange`] in serial, [`DomainExchange`] on several);
 //! - [`RankedSimulation`]: a run on one rank of several;
 //! - [`ThreadComm`]: P ranks as threads, for tests without MPI;
 //! - `MpiComm` (feature `mpi`): the MPI communicator.
 
+pub mod bisection;
 mod comm;
 pub mod decomposition;
+mod domain_exchange;
 mod exchange;
 pub mod halo;
+mod layout;
 pub mod migrate;
 #[cfg(feature = "mpi")]
 mod mpi_comm;
 mod ranked;
-mod slab_exchange;
 mod thread_comm;
 mod timed_comm;
 
+pub use bisection::{balanced_bisection, BisectionLayout};
 pub use comm::{fold_sum, Comm, SerialComm};
-pub use decomposition::{balanced_slabs, load_imbalance, RebalancePolicy, SlabLayout};
+pub use decomposition::{
+    balanced_slabs, load_imbalance, Decomposition, RebalancePolicy, SlabLayout,
+};
+pub use domain_exchange::{halo_width, DomainExchange, ExchangeCounters};
 pub use exchange::{NoExchange, StepExchange};
 pub use halo::{HaloComm, HaloPlan, Word};
+pub use layout::{ghost_count, DecompositionKind, Layout};
 pub use migrate::{migrate, Migratable, MigrationStats};
 #[cfg(feature = "mpi")]
 pub use mpi_comm::{MpiComm, MpiInitError};
 pub use ranked::RankedSimulation;
-pub use slab_exchange::{halo_width, SlabCounters, SlabExchange};
 pub use thread_comm::ThreadComm;
 pub use timed_comm::{SyncCounts, TimedComm};
 

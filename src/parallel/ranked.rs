@@ -1,6 +1,6 @@
 //! [`RankedSimulation`]: a [`Simulation`] on one rank of several. Every rank
-//! builds the whole case, keeps its slab's particles, and steps them with a
-//! [`SlabExchange`].
+//! builds the whole case, keeps its region's particles, and steps them with a
+//! [`DomainExchange`].
 //!
 //! Output on several ranks: each frame is one `.vtu` piece per rank
 //! (`particles_NNNNN_RRRR.vtu`, the rank's owned particles; rank 0's also
@@ -11,8 +11,8 @@
 //! frame, so output scales with the run. On one rank the run writes plain
 //! `.vtu` frames, gathered exactly as a serial run writes them.
 
-use super::slab_exchange::{SlabCounters, SlabExchange};
-use super::{Comm, Migratable, RebalancePolicy};
+use super::domain_exchange::{DomainExchange, ExchangeCounters};
+use super::{Comm, DecompositionKind, Migratable, RebalancePolicy};
 use crate::case::Setup;
 use crate::linalg::LinearSolver;
 use crate::mps::step::{StepFailure, StepStats};
@@ -26,16 +26,17 @@ use std::time::Instant;
 /// One rank's part of a run on several ranks.
 pub struct RankedSimulation<const D: usize> {
     pub sim: Simulation<D>,
-    pub ex: SlabExchange<D>,
+    pub ex: DomainExchange<D>,
 }
 
 impl<const D: usize> RankedSimulation<D> {
     /// Collective: this rank's part of `setup` (the whole case, the same on
-    /// every rank). `rebalance`: re-cut the slabs when the particle-count
-    /// imbalance passes its threshold (`None`: never).
+    /// every rank), cut as `decomposition` says. `rebalance`: re-cut when
+    /// the particle-count imbalance passes its threshold (`None`: never).
     pub fn new(
         mut setup: Setup<D>,
         comm: Box<dyn Comm>,
+        decomposition: DecompositionKind,
         rebalance: Option<RebalancePolicy>,
     ) -> Result<Self> {
         if comm.size() > 1 {
@@ -56,11 +57,12 @@ impl<const D: usize> RankedSimulation<D> {
                 bail!("solver.solver = Direct has no distributed version: use Bicgstab on several ranks");
             }
         }
-        let mut ex = SlabExchange::split(
+        let mut ex = DomainExchange::split(
             comm.as_ref(),
             &mut setup.particles,
             &setup.params,
             setup.domain,
+            decomposition,
             rebalance,
         );
         let mut sim = Simulation::with_comm(setup, comm);
@@ -254,6 +256,7 @@ impl<const D: usize> RankedSimulation<D> {
             ));
         }
         s.insert_extra("ranks", self.comm().size() as u64);
+        s.insert_extra("decomposition", self.ex.layout.name());
         s.insert_extra("migrated_particles", migrated as u64);
         s.insert_extra("rebalances", c.rebalances);
         s.insert_extra("mean_ghosts_per_rank", ghosts / self.comm().size() as f64);
@@ -350,7 +353,7 @@ impl<const D: usize> RankedSimulation<D> {
     }
 
     /// This rank's decomposition counters.
-    pub fn counters(&self) -> SlabCounters {
+    pub fn counters(&self) -> ExchangeCounters {
         self.ex.counters
     }
 }

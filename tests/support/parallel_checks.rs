@@ -16,7 +16,9 @@ use mpsbem::linalg::{
     bicgstab, AmgOptions, AmgPreconditioner, CsrMatrix, Ilu0, Jacobi, KrylovOptions, PpeSolver,
     Preconditioner, PreconditionerKind, SolverOptions,
 };
-use mpsbem::parallel::{balanced_slabs, migrate, Comm, HaloComm, HaloPlan, SerialComm, SlabLayout};
+use mpsbem::parallel::{
+    balanced_slabs, migrate, Comm, Decomposition, HaloComm, HaloPlan, SerialComm, SlabLayout,
+};
 use mpsbem::particles::Particles;
 
 pub type Check = Result<String, String>;
@@ -179,7 +181,7 @@ pub fn halo_ghosts_match_owners(comm: &dyn Comm) -> Check {
     let mut part = dealt(comm, &c);
     let layout = balanced_slabs(comm, &part.position, None, (&lo, &hi), 160);
     migrate(comm, &layout, &mut part);
-    let plan = HaloPlan::slab(comm, &layout, &part.position, h);
+    let plan = HaloPlan::for_layout(comm, &layout, &part.position, h);
     let ids = plan.extend(comm, &part.id);
     let pos = plan.extend(comm, &part.position);
     let vel = plan.extend(comm, &part.velocity);
@@ -373,7 +375,7 @@ pub fn distribute<const D: usize>(
         .filter(|&i| layout.owner_of(&v(&c.points[i])) == comm.rank())
         .collect();
     let owned_pos: Vec<Vector<D>> = owned.iter().map(|&i| v(&c.points[i])).collect();
-    let plan = HaloPlan::slab(comm, &layout, &owned_pos, re);
+    let plan = HaloPlan::for_layout(comm, &layout, &owned_pos, re);
     let owned_ids: Vec<u64> = owned.iter().map(|&i| i as u64).collect();
     let local_ids: Vec<usize> = plan
         .extend(comm, &owned_ids)

@@ -1,5 +1,6 @@
-//! [`SlabExchange`]: the [`StepExchange`] of a run cut into slabs, one per
-//! rank. It owns the decomposition (slab cuts, halo plan) and does the
+//! [`DomainExchange`]: the [`StepExchange`] of a run cut into one region
+//! per rank (slabs or bisection boxes, see [`Layout`]). It owns the
+//! decomposition (the layout, the halo plan) and does the
 //! step's communication: ghost refreshes, the distributed PPE solve, and at
 //! the end of each step migration, rebalancing and a new halo.
 //!
@@ -13,16 +14,17 @@
 //! shifting cap (0.1 l0) bound each displacement by about 0.3 l0, so the
 //! halo is `r + l0` wide, and the migration check at the end of the step
 //! counts the steps where some particle moved more than `l0/2` (its half
-//! of the margin; `SlabCounters::margin_exceeded`, zero in the tests).
+//! of the margin; `ExchangeCounters::margin_exceeded`, zero in the tests).
 //!
 //! Wall markers are replicated on every rank (they are few: a surface
 //! against a volume), so mirror frames of ghosts are computed locally and
 //! equal their owners'.
 
-use super::decomposition::{balanced_slabs, load_imbalance, longest_axis, RebalancePolicy};
+use super::decomposition::{load_imbalance, RebalancePolicy};
 use super::halo::{HaloComm, HaloPlan};
+use super::layout::{DecompositionKind, Layout};
 use super::migrate::{migrate, Migratable};
-use super::{Comm, SlabLayout, StepExchange};
+use super::{Comm, Decomposition, StepExchange};
 use crate::dim::Vector;
 use crate::linalg::{CsrMatrix, SolveStats};
 use crate::mps::params::MpsParams;
@@ -33,11 +35,11 @@ use crate::particles::Particles;
 
 /// Totals over a run, on this rank.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct SlabCounters {
+pub struct ExchangeCounters {
     /// Particles sent to / received from other ranks by migration.
     pub sent: u64,
     pub received: u64,
-    /// Re-cuts of the slabs.
+    /// Re-cuts of the layout.
     pub rebalances: u64,
     /// Ghost entries summed over steps (mean halo = ghost_steps / steps).
     pub ghost_steps: u64,
@@ -51,17 +53,20 @@ pub struct SlabCounters {
 }
 
 /// The decomposition of one rank and the step's communication.
-pub struct SlabExchange<const D: usize> {
-    pub layout: SlabLayout,
+pub struct DomainExchange<const D: usize> {
+    pub layout: Layout<D>,
+    /// What the user asked for (`Auto` re-chooses at every re-cut).
+    pub kind: DecompositionKind,
     pub plan: HaloPlan,
     /// Halo width (see the module docs).
     pub width: f64,
     /// `None`: the cuts stay where they were first put.
     pub rebalance: Option<RebalancePolicy>,
-    pub counters: SlabCounters,
-    /// Bounds of the slab axis used for the load histogram's bins.
+    pub counters: ExchangeCounters,
+    /// The case's domain (slabs cut across its longest axis).
     domain: (Vector<D>, Vector<D>),
-    bins: usize,
+    /// The lattice spacing (histogram bins are a quarter of it).
+    spacing: f64,
     /// Largest displacement of an owned particle over one step that the
     /// halo margin allows.
     max_move: f64,
@@ -89,28 +94,22 @@ pub fn halo_width<const D: usize>(params: &MpsParams<D>) -> f64 {
     r + params.spacing
 }
 
-/// Histogram bins for balancing: four per spacing along the axis, so each
-/// slab's count is within a quarter lattice plane of the mean.
-fn bins_for<const D: usize>(domain: &(Vector<D>, Vector<D>), l0: f64) -> usize {
-    let axis = longest_axis(&domain.0, &domain.1);
-    let extent = domain.1[axis] - domain.0[axis];
-    ((4.0 * extent / l0).ceil() as usize).clamp(16, 1 << 22)
-}
-
-impl<const D: usize> SlabExchange<D> {
-    /// Collective: balanced slabs for `particles` (the whole case, the same
-    /// on every rank), keeping only this rank's share in `particles`.
+impl<const D: usize> DomainExchange<D> {
+    /// Collective: a balanced layout of `kind` for `particles` (the whole
+    /// case, the same on every rank), keeping only this rank's share in
+    /// `particles`.
     pub fn split(
         comm: &dyn Comm,
         particles: &mut Particles<D>,
         params: &MpsParams<D>,
         domain: (Vector<D>, Vector<D>),
+        kind: DecompositionKind,
         rebalance: Option<RebalancePolicy>,
     ) -> Self {
         let (rank, size) = (comm.rank(), comm.size());
-        let bins = bins_for(&domain, params.spacing);
-        // Each rank bins every size-th particle, so that the summed
-        // histogram counts each particle once.
+        let width = halo_width(params);
+        // Each rank takes every size-th particle, so that the collective
+        // histograms and counts see each particle once.
         let share: Vec<Vector<D>> = particles
             .position
             .iter()
@@ -118,20 +117,28 @@ impl<const D: usize> SlabExchange<D> {
             .step_by(size)
             .copied()
             .collect();
-        let layout = balanced_slabs(comm, &share, None, (&domain.0, &domain.1), bins);
+        let layout = Layout::balanced(
+            kind,
+            comm,
+            &share,
+            (&domain.0, &domain.1),
+            params.spacing,
+            width,
+        );
         let kept: Vec<u32> = (0..particles.len() as u32)
             .filter(|&i| layout.owner_of(&particles.position[i as usize]) == rank)
             .collect();
         particles.permute(&kept);
         let n = particles.len();
-        SlabExchange {
+        DomainExchange {
             layout,
+            kind,
             plan: HaloPlan::none(n),
-            width: halo_width(params),
+            width,
             rebalance,
-            counters: SlabCounters::default(),
+            counters: ExchangeCounters::default(),
             domain,
-            bins,
+            spacing: params.spacing,
             max_move: 0.5 * params.spacing,
             sort_next: false,
             renumbered: true,
@@ -170,12 +177,13 @@ impl<const D: usize> SlabExchange<D> {
         if let Some(policy) = self.rebalance {
             let imbalance = load_imbalance(comm, p.len() as f64);
             if policy.should_rebalance(imbalance) {
-                self.layout = balanced_slabs(
+                self.layout = Layout::balanced(
+                    self.kind,
                     comm,
                     &p.position,
-                    None,
                     (&self.domain.0, &self.domain.1),
-                    self.bins,
+                    self.spacing,
+                    self.width,
                 );
                 let m = migrate(comm, &self.layout, p);
                 renumbered |= m.sent + m.received > 0;
@@ -194,7 +202,7 @@ impl<const D: usize> SlabExchange<D> {
         self.renumbered |= renumbered;
         let p = &mut state.particles;
         self.start.clone_from(&p.position);
-        self.plan = HaloPlan::slab(comm, &self.layout, &p.position, self.width);
+        self.plan = HaloPlan::for_layout(comm, &self.layout, &p.position, self.width);
         append_ghosts(comm, &self.plan, p);
         self.counters.ghost_steps += self.plan.n_ghost() as u64;
         self.counters.steps += 1;
@@ -262,7 +270,7 @@ fn leading_rows(mut a: CsrMatrix, n: usize) -> CsrMatrix {
     a
 }
 
-impl<const D: usize> StepExchange<D> for SlabExchange<D> {
+impl<const D: usize> StepExchange<D> for DomainExchange<D> {
     fn owned(&self, total: usize) -> usize {
         debug_assert_eq!(total, self.plan.n_total());
         self.plan.n_owned
