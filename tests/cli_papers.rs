@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 /// (binary, its path, the words its `--help` must show: flags, positional
 /// values and what it regenerates).
-const PAPERS: [(&str, &str, &[&str]); 8] = [
+const PAPERS: [(&str, &str, &[&str]); 9] = [
     (
         "dam_break_paper",
         env!("CARGO_BIN_EXE_dam_break_paper"),
@@ -37,6 +37,11 @@ const PAPERS: [(&str, &str, &[&str]); 8] = [
         "parallel_efficiency_paper",
         env!("CARGO_BIN_EXE_parallel_efficiency_paper"),
         &["papers/parallel_efficiency", "--reps", "--runs"],
+    ),
+    (
+        "ghost_counts_paper",
+        env!("CARGO_BIN_EXE_ghost_counts_paper"),
+        &["papers/parallel_efficiency/ghosts.md", "--ranks"],
     ),
     (
         "bem_report",

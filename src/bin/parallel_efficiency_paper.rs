@@ -189,19 +189,22 @@ struct Model {
 }
 
 /// Ghost particles per rank: slabs have two faces of the whole cross
-/// section; cubic blocks 2D faces of (n/p)^((D-1)/D).
+/// section; a cubic block of side s = (n/p)^(1/D) particles the whole
+/// shell (s + 2w)^D - s^D, edges and corners included. The shell is exact
+/// for a block with neighbours on every side; the boxes of the measured
+/// dam breaks carry fewer at every rank count (walls and the free surface
+/// have no neighbours behind them; `ghosts.md`), so it is an upper bound.
 fn ghosts(dim: usize, n: f64, p: f64, width: f64, slabs: bool) -> f64 {
     if p <= 1.0 {
         return 0.0;
     }
     let d = dim as f64;
-    let face = if slabs {
-        n.powf((d - 1.0) / d)
+    if slabs {
+        2.0 * width * n.powf((d - 1.0) / d)
     } else {
-        (n / p).powf((d - 1.0) / d)
-    };
-    let faces = if slabs { 2.0 } else { 2.0 * d };
-    faces * width * face
+        let side = (n / p).powf(1.0 / d);
+        (side + 2.0 * width).powf(d) - side.powf(d)
+    }
 }
 
 impl Model {
@@ -217,7 +220,13 @@ impl Model {
         // iteration. A halo message carries one f64 per ghost; the ghost
         // refresh at the end of the step 2D + 4 words per ghost.
         let its = self.iterations_1 * growth;
-        let peers = if slabs { 2.0 } else { 2.0 * self.dim as f64 };
+        // A block exchanges with every block it touches: 3^D - 1 of a
+        // cubic grid (faces, edges, corners).
+        let peers = if slabs {
+            2.0
+        } else {
+            3f64.powi(self.dim as i32) - 1.0
+        };
         let per_peer = g / peers;
         let bytes_halo = 8.0 * per_peer;
         let exchanges = (6.0 + 2.0 * its) * peers * (self.alpha + self.beta * bytes_halo)
