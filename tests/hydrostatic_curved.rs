@@ -305,24 +305,41 @@ const SURFACE_PRESSURE: &str = "mps.surface_pressure=(max_depth: 2.0, scan: None
 /// wall flagged free surface at the start.
 const WALL_LAYER: &str = "fluid_blocks.0.wall_layer=true";
 
-/// The circle with the best measured options (the still-water options and
-/// the wall layer, P = 0 at the centres), settled over 1 s and measured
-/// over the next; and its spacing.
+/// The free-surface test's threshold for the circle, `n* < 0.93 n0`
+/// instead of the default 0.97. With 0.97, second-row particles next to
+/// the wall at the contact lines sit at n/n0 ≈ 0.93–0.97 and are flagged
+/// in and out (0.66 changes per 0.02 s frame over 1–2 s), each time
+/// switching between `P = 0` and about ρ g l0: that is the contact lines'
+/// churn (0.034 sqrt(gH) there). At 0.93 none is flagged below the top
+/// row and the largest speed over 1–2 s drops to 0.012 sqrt(gH)
+/// (`papers/near_wall_flow/`). Keeping a flag until n/n0 > 0.97 once it
+/// was set (hysteresis) made it worse (0.068): it is the flagging of
+/// those particles, not its flicker alone. Not in
+/// `common::STILL_WATER_OPTIONS`: the second row of a 3D lattice reads
+/// 0.929 at re = 3.1 l0, at the threshold, and the turned square is not
+/// helped (0.19 against 0.16).
+const SURFACE_BETA: &str = "mps.surface_beta=0.93";
+
+/// The circle with the best measured options (the still-water options,
+/// the wall layer and the surface threshold 0.93, P = 0 at the centres),
+/// settled over 1 s and measured over the next; and its spacing.
 fn circle_with_still_water_options() -> (Curved, f64) {
     let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
     sets.push(WALL_LAYER);
+    sets.push(SURFACE_BETA);
     circle_2d(&sets)
 }
 
 /// Below the free-surface layer (more than 3 l0 under the top) the water
 /// along the curved wall and in the bulk stays under the issue's 1 % of
-/// sqrt(gH) over 1–2 s with the still-water options and the wall layer
-/// (0.0085 here, sampled every fifth step), while the surface layer
-/// (0.019 from frames every 0.02 s) and above all its contact lines with
-/// the wall (0.034) exceed it (the ignored test below, 0.035). The motion
-/// starts there and spreads down later: below the layer 0.014 over
-/// 2–3.5 s and 0.03 over 3.5–5 s (frames every 0.05 s), so this bounds the
-/// first second after settling, not a steady state. Below the layer the defaults
+/// sqrt(gH) over 1–2 s with the still-water options, the wall layer and
+/// the surface threshold 0.93 (0.0052 here, sampled every fifth step;
+/// 0.0085 with the default threshold 0.97), while the surface layer and
+/// its contact lines with the wall reach 0.012 (the ignored test below;
+/// 0.035 with 0.97). With 0.97 the motion started at the contact lines
+/// and spread down later (below the layer 0.014 over 2–3.5 s, 0.03 over
+/// 3.5–5 s), so this bounds the first second after settling, not a
+/// steady state. Below the layer the defaults
 /// reach 0.11 sqrt(gH) and the still-water options with the surface
 /// pressure 0.16 (the other tests here print it), so the bound is not one
 /// any scheme meets.
@@ -351,13 +368,16 @@ fn hydrostatic_circle_2d_still_below_the_surface_layer() {
 /// (`WALL_LAYER`): 0.140 against 0.126 without it, with the defaults; the
 /// wall rows no longer collapse into the fill's gaps (0.05 sqrt(gH) at
 /// 0.1 s against 0.32), but the defaults' own churn (0.11 in the aligned
-/// box) remains. The best measured, run here: the still-water options
-/// with the wall layer and P = 0 at the centres, 0.035 sqrt(gH) (every
-/// depth band −2.0 % of ρgH, the centres' −l0/(2H) offset, dP/dz = 1.000
-/// ρg); adding the surface pressure: 0.33; the surface test at 2.1 l0
-/// instead: 0.058; the still-water options without the layer: 0.26.
+/// box) remains. With the still-water options, the wall layer and P = 0
+/// at the centres: 0.035 sqrt(gH) (every depth band −2.0 % of ρgH, the
+/// centres' −l0/(2H) offset, dP/dz = 1.000 ρg); adding the surface
+/// pressure: 0.33; the surface test at 2.1 l0 instead: 0.058; the
+/// still-water options without the layer: 0.26. The best measured, run
+/// here: the same with the surface threshold β = 0.93 (`SURFACE_BETA`),
+/// 0.0119 (the same bands and fit); what is left is a steady pump in the
+/// second row, also in the aligned box (`papers/near_wall_flow/`).
 #[test]
-#[ignore = "known failure: still water churns at 0.035 sqrt(gH) in the circle with the still-water options and the wall layer (0.14 with the defaults)"]
+#[ignore = "known failure: still water moves at 0.012 sqrt(gH) in the circle with the still-water options, the wall layer and surface_beta 0.93 (0.035 with 0.97, 0.14 with the defaults)"]
 fn hydrostatic_circle_2d_velocities_stay_small() {
     let (h, l0) = circle_with_still_water_options();
     report("2D circle", &h, l0);
