@@ -167,21 +167,23 @@ fn scales_2d() -> (f64, f64, f64) {
     (0.00365, (9.81 * h).sqrt(), 1000.0 * 9.81 * h)
 }
 
-/// Runs `setup` on 2 and 3 thread ranks and compares the fields after
-/// `steps` steps with `reference` (the serial run), in units of `scales`
-/// (spacing, sqrt(g H), ρ g H).
+/// Runs `setup` on each of `ranks` thread ranks cut as `kind` says (and
+/// re-cut under `policy`, which must then happen), and compares the fields
+/// after `steps` steps with `reference` (the serial run), in units of
+/// `scales` (spacing, sqrt(g H), ρ g H).
 fn ranks_match_serial<const D: usize>(
     label: &str,
     reference: &Fields<D>,
     setup: impl Fn() -> Setup<D> + Sync + Copy,
+    (kind, ranks, policy): (DecompositionKind, &[usize], Option<RebalancePolicy>),
     steps: usize,
     (l0, u0, p0): (f64, f64, f64),
 ) {
-    for ranks in [2, 3] {
-        let (f, moved, _, exceeded) = ranked(setup, ranks, steps, None);
+    for &ranks in ranks {
+        let (f, moved, rebalances, exceeded) = ranked_as(setup, ranks, kind, steps, policy);
         let (dx, du, dp) = differences(reference, &f);
         println!(
-            "{label}, {ranks} ranks, {steps} steps: |dx| {:.2e} l0, |du| {:.2e} sqrt(gH), |dp| {:.2e} rho g H; {moved} migrations",
+            "{label}, {ranks} ranks ({kind:?}, {rebalances} re-cuts), {steps} steps: |dx| {:.2e} l0, |du| {:.2e} sqrt(gH), |dp| {:.2e} rho g H; {moved} migrations",
             dx / l0,
             du / u0,
             dp / p0
@@ -189,18 +191,28 @@ fn ranks_match_serial<const D: usize>(
         assert_eq!(exceeded, 0, "halo margin exceeded");
         assert!(
             moved > 0,
-            "{ranks} ranks: no particle crossed a slab boundary: the test shows nothing"
+            "{ranks} ranks: no particle crossed a region boundary: the test shows nothing"
         );
+        if policy.is_some() {
+            assert!(
+                rebalances > 0,
+                "{ranks} ranks: never re-cut: the test shows nothing"
+            );
+        }
         within_bound(ranks, (dx / l0, du / u0, dp / p0));
     }
 }
+
+/// Slabs on 2 and 3 ranks, kept where they were first cut.
+const SLABS: (DecompositionKind, &[usize], Option<RebalancePolicy>) =
+    (DecompositionKind::Slabs, &[2, 3], None);
 
 #[test]
 fn dam_break_2d_on_two_and_three_ranks_matches_serial() {
     let steps = 150;
     let reference = serial(&mut common::sim2(DAM_2D, SETS_2D), steps);
     let setup = || common::setup2(DAM_2D, SETS_2D);
-    ranks_match_serial("2D", &reference, setup, steps, scales_2d());
+    ranks_match_serial("2D", &reference, setup, SLABS, steps, scales_2d());
 }
 
 /// The options whose ghost values a rank must take from their owners by
@@ -270,24 +282,18 @@ fn rebalanced_slabs_give_the_same_result() {
     // The column collapses to the right: with a 1 % threshold the cuts
     // move several times in 150 steps.
     let steps = 150;
-    let (l0, u0, p0) = scales_2d();
     let reference = serial(&mut common::sim2(DAM_2D, SETS_2D), steps);
     let policy = Some(RebalancePolicy { threshold: 1.01 });
-    let (f, moved, rebalances, exceeded) =
-        ranked(|| common::setup2(DAM_2D, SETS_2D), 2, steps, policy);
-    let (dx, du, dp) = differences(&reference, &f);
-    println!(
-        "2D, 2 ranks rebalanced {rebalances} times: |dx| {:.2e} l0, |du| {:.2e}, |dp| {:.2e}; {moved} migrations",
-        dx / l0,
-        du / u0,
-        dp / p0
+    let setup = || common::setup2(DAM_2D, SETS_2D);
+    let slabs = (DecompositionKind::Slabs, &[2][..], policy);
+    ranks_match_serial(
+        "2D rebalanced",
+        &reference,
+        setup,
+        slabs,
+        steps,
+        scales_2d(),
     );
-    assert_eq!(exceeded, 0, "halo margin exceeded");
-    assert!(
-        rebalances > 0,
-        "the slabs were never re-cut: the test shows nothing"
-    );
-    within_bound(2, (dx / l0, du / u0, dp / p0));
 }
 
 const DAM_3D: &str = "cases3d/dam_break.ron";
@@ -307,7 +313,7 @@ fn dam_break_3d_on_two_and_three_ranks_matches_serial() {
     let (l0, u0, p0) = (0.01825, (9.81 * h).sqrt(), 1000.0 * 9.81 * h);
     let reference = serial(&mut common::sim3(DAM_3D, SETS_3D), steps);
     let setup = || common::setup3(DAM_3D, SETS_3D);
-    ranks_match_serial("3D", &reference, setup, steps, (l0, u0, p0));
+    ranks_match_serial("3D", &reference, setup, SLABS, steps, (l0, u0, p0));
 }
 
 /// Bisection boxes: four ranks cut the 2D column into quadrants (one cut
@@ -319,52 +325,19 @@ fn dam_break_3d_on_two_and_three_ranks_matches_serial() {
 /// re-cut as the column collapses.
 #[test]
 fn bisection_boxes_on_four_ranks_match_serial() {
-    let (l0, u0, p0) = scales_2d();
+    let boxes = |policy| (DecompositionKind::Bisection, &[4][..], policy);
     let steps = 150;
     let reference = serial(&mut common::sim2(DAM_2D, SETS_2D), steps);
+    let setup = || common::setup2(DAM_2D, SETS_2D);
     for policy in [None, Some(RebalancePolicy { threshold: 1.01 })] {
-        let (f, moved, rebalances, exceeded) = ranked_as(
-            || common::setup2(DAM_2D, SETS_2D),
-            4,
-            DecompositionKind::Bisection,
-            steps,
-            policy,
-        );
-        let (dx, du, dp) = differences(&reference, &f);
-        println!(
-            "2D, 4 bisection boxes, {rebalances} re-cuts: |dx| {:.2e} l0, |du| {:.2e} sqrt(gH), |dp| {:.2e} rho g H; {moved} migrations",
-            dx / l0,
-            du / u0,
-            dp / p0
-        );
-        assert_eq!(exceeded, 0, "halo margin exceeded");
-        assert!(moved > 0, "no particle crossed a box boundary");
-        if policy.is_some() {
-            assert!(rebalances > 0, "the boxes were never re-cut");
-        }
-        within_bound(4, (dx / l0, du / u0, dp / p0));
+        ranks_match_serial("2D", &reference, setup, boxes(policy), steps, scales_2d());
     }
     let h: f64 = 0.292;
     let steps = 60;
-    let (l0, u0, p0) = (0.01825, (9.81 * h).sqrt(), 1000.0 * 9.81 * h);
+    let scales = (0.01825, (9.81 * h).sqrt(), 1000.0 * 9.81 * h);
     let reference = serial(&mut common::sim3(DAM_3D, SETS_3D), steps);
-    let (f, moved, _, exceeded) = ranked_as(
-        || common::setup3(DAM_3D, SETS_3D),
-        4,
-        DecompositionKind::Bisection,
-        steps,
-        None,
-    );
-    let (dx, du, dp) = differences(&reference, &f);
-    println!(
-        "3D, 4 bisection boxes: |dx| {:.2e} l0, |du| {:.2e} sqrt(gH), |dp| {:.2e} rho g H; {moved} migrations",
-        dx / l0,
-        du / u0,
-        dp / p0
-    );
-    assert_eq!(exceeded, 0, "halo margin exceeded");
-    assert!(moved > 0, "no particle crossed a box boundary");
-    within_bound(4, (dx / l0, du / u0, dp / p0));
+    let setup = || common::setup3(DAM_3D, SETS_3D);
+    ranks_match_serial("3D", &reference, setup, boxes(None), steps, scales);
 }
 
 /// Ids of a `.vtu` frame, exactly (the `id` array is Int64).

@@ -37,8 +37,18 @@ struct Cli {
 /// name, file, spacing override, particles in one lattice plane across the
 /// 2-rank cut (the column is 224 wide in 2D, 46 x 46 in 3D).
 const CASES: [(&str, &str, &str, f64); 2] = [
-    ("2D dam break, 100k", "cases2d/dam_break.ron", "spacing=0.00065", 224.0),
-    ("3D dam break, 184k", "cases3d/dam_break.ron", "spacing=0.003174", 2116.0),
+    (
+        "2D dam break, 100k",
+        "cases2d/dam_break.ron",
+        "spacing=0.00065",
+        224.0,
+    ),
+    (
+        "3D dam break, 184k",
+        "cases3d/dam_break.ron",
+        "spacing=0.003174",
+        2116.0,
+    ),
 ];
 
 fn main() -> ExitCode {
@@ -76,12 +86,12 @@ fn per_rank<const D: usize>(
     }
 }
 
-/// Rows of the table for one case: (ranks, slabs, boxes, owned per rank).
-fn count_case<const D: usize>(
-    file: &str,
-    set: &str,
-    ranks: &[usize],
-) -> Result<(usize, f64, Vec<(usize, Count, Count)>)>
+/// One case's particle count, halo width in spacings, and per rank count
+/// its (ranks, slabs, boxes).
+type CaseCounts = (usize, f64, Vec<(usize, Count, Count)>);
+
+/// Counts one case's ghosts at every rank count of `ranks`.
+fn count_case<const D: usize>(file: &str, set: &str, ranks: &[usize]) -> Result<CaseCounts>
 where
     Dim<D>: Dimension + Generators<D>,
 {

@@ -236,42 +236,24 @@ mod tests {
     use super::*;
     use crate::linalg::testmat::Lcg;
     use crate::parallel::decomposition::imbalance;
-    use crate::parallel::SerialComm;
+    use crate::parallel::ThreadComm;
 
-    /// A comm of `size` ranks that all hold the same data, seen from rank 0:
-    /// reductions must then divide by nothing, so tests build the layout
-    /// from the whole point set with `SerialComm` semantics but a larger
-    /// size. Sums over "ranks" would multiply; the tests use one share.
-    struct Pretend(usize);
-    impl Comm for Pretend {
-        fn rank(&self) -> usize {
-            0
-        }
-        fn size(&self) -> usize {
-            self.0
-        }
-        fn all_gather_u64(&self, local: &[u64]) -> Vec<u64> {
-            SerialComm.all_gather_u64(local)
-        }
-        fn exchange(&self, _peers: &[usize], _send: &[Vec<u64>]) -> Vec<Vec<u64>> {
-            unreachable!("layouts do not exchange")
-        }
-        fn sum_f64(&self, x: f64) -> f64 {
-            x
-        }
-        fn sum_f64_slice(&self, _x: &mut [f64]) {}
-        fn max_f64(&self, x: f64) -> f64 {
-            x
-        }
-        fn min_f64(&self, x: f64) -> f64 {
-            x
-        }
-        fn sum_usize(&self, x: usize) -> usize {
-            x
-        }
-        fn any(&self, flag: bool) -> bool {
-            flag
-        }
+    /// The layout of `pts` on `ranks` thread ranks, each holding every
+    /// ranks-th point (and its weight); the same on every rank.
+    fn layout_of<const D: usize>(
+        pts: &[Vector<D>],
+        weights: Option<&[f64]>,
+        ranks: usize,
+        l0: f64,
+    ) -> BisectionLayout<D> {
+        let out = ThreadComm::run(ranks, |c| {
+            let mine: Vec<Vector<D>> = pts.iter().skip(c.rank()).step_by(ranks).copied().collect();
+            let w: Option<Vec<f64>> =
+                weights.map(|w| w.iter().skip(c.rank()).step_by(ranks).copied().collect());
+            balanced_bisection(c, &mine, w.as_deref(), l0)
+        });
+        assert!(out.windows(2).all(|w| w[0] == w[1]), "ranks disagree");
+        out.into_iter().next().expect("rank 0")
     }
 
     fn loads<const D: usize>(l: &BisectionLayout<D>, pts: &[Vector<D>]) -> Vec<f64> {
@@ -292,7 +274,7 @@ mod tests {
     fn owner_lies_in_its_box_and_loads_balance() {
         let pts = square(120);
         for ranks in [2, 3, 4, 5, 7, 8, 16] {
-            let l = balanced_bisection(&Pretend(ranks), &pts, None, 0.01);
+            let l = layout_of(&pts, None, ranks, 0.01);
             for p in &pts {
                 let (lo, hi) = l.bounds(l.owner_of(p));
                 assert!(
@@ -317,7 +299,7 @@ mod tests {
     #[test]
     fn a_square_on_four_ranks_is_cut_into_quadrants() {
         let pts = square(100);
-        let l = balanced_bisection(&Pretend(4), &pts, None, 0.01);
+        let l = layout_of(&pts, None, 4, 0.01);
         assert_eq!(loads(&l, &pts), vec![2500.0; 4]);
         for r in 0..4 {
             let (lo, hi) = l.bounds(r);
@@ -342,7 +324,7 @@ mod tests {
         let pts: Vec<Vector<3>> = (0..20_000)
             .map(|_| Vector::<3>::new(3.0 * g.next_f64(), g.next_f64(), 2.0 * g.next_f64()))
             .collect();
-        let l = balanced_bisection(&Pretend(11), &pts, None, 0.05);
+        let l = layout_of(&pts, None, 11, 0.05);
         assert!(imbalance(&loads(&l, &pts)) < 1.05);
         for w in [0.0, 0.1, 0.7] {
             for r in 0..11 {
@@ -372,7 +354,7 @@ mod tests {
         let pts: Vec<Vector<2>> = (0..50 * 100)
             .map(|k| Vector::<2>::new((k % 50) as f64 + 0.5, (k / 50) as f64 + 0.5) * 0.01)
             .collect();
-        let l = balanced_bisection(&Pretend(4), &pts, None, 0.01);
+        let l = layout_of(&pts, None, 4, 0.01);
         assert_eq!(loads(&l, &pts), vec![1250.0; 4]);
     }
 
@@ -386,7 +368,7 @@ mod tests {
             .iter()
             .map(|p| if p[0] < 0.5 { 3.0 } else { 1.0 })
             .collect();
-        let l = balanced_bisection(&Pretend(2), &pts, Some(&w), 0.0025);
+        let l = layout_of(&pts, Some(&w), 2, 0.0025);
         assert!(
             (l.bounds(0).1[0] - 1.0 / 3.0).abs() < 1e-3,
             "{:?}",
