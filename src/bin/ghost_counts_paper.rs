@@ -18,7 +18,7 @@ use mpsbem::case::{load_case, Setup};
 use mpsbem::dim::{Dim, Dimension, Vector};
 use mpsbem::geometry::Generators;
 use mpsbem::output::write_atomic;
-use mpsbem::parallel::{halo_width, Comm, Decomposition, DecompositionKind, Layout, ThreadComm};
+use mpsbem::parallel::{ghosts_per_rank, halo_width, Comm, DecompositionKind, Layout, ThreadComm};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -61,27 +61,16 @@ struct Count {
     max: f64,
 }
 
-/// Collective: the ghosts each rank would receive under `layout`, from this
-/// rank's share of the particles; on every rank.
+/// Collective: the mean and largest of the ghosts per rank under `layout`.
 fn per_rank<const D: usize>(
     comm: &dyn Comm,
     layout: &Layout<D>,
     share: &[Vector<D>],
     width: f64,
 ) -> Count {
-    let p = comm.size();
-    let peers: Vec<Vec<usize>> = (0..p).map(|r| layout.peers(r, width)).collect();
-    let mut got = vec![0.0; p];
-    for x in share {
-        for &q in &peers[layout.owner_of(x)] {
-            if layout.near(q, x, width) {
-                got[q] += 1.0;
-            }
-        }
-    }
-    comm.sum_f64_slice(&mut got);
+    let got = ghosts_per_rank(comm, layout, share, width);
     Count {
-        mean: got.iter().sum::<f64>() / p as f64,
+        mean: got.iter().sum::<f64>() / got.len() as f64,
         max: got.iter().copied().fold(0.0, f64::max),
     }
 }

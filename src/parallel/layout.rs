@@ -137,20 +137,32 @@ pub fn ghost_count<const D: usize>(
     positions: &[Vector<D>],
     width: f64,
 ) -> usize {
-    let peers: Vec<Vec<usize>> = (0..layout.ranks())
-        .map(|r| layout.peers(r, width))
-        .collect();
-    let local = positions
+    ghosts_per_rank(comm, layout, positions, width)
         .iter()
-        .map(|p| {
-            let o = layout.owner_of(p);
-            peers[o]
-                .iter()
-                .filter(|&&q| layout.near(q, p, width))
-                .count()
-        })
-        .sum();
-    comm.sum_usize(local)
+        .sum::<f64>() as usize
+}
+
+/// Collective: the ghosts each rank would receive under `layout` for a
+/// halo of `width`, counted from this rank's share `positions`; the same
+/// on every rank.
+pub fn ghosts_per_rank<const D: usize>(
+    comm: &dyn Comm,
+    layout: &impl Decomposition<D>,
+    positions: &[Vector<D>],
+    width: f64,
+) -> Vec<f64> {
+    let p = layout.ranks();
+    let peers: Vec<Vec<usize>> = (0..p).map(|r| layout.peers(r, width)).collect();
+    let mut got = vec![0.0; p];
+    for x in positions {
+        for &q in &peers[layout.owner_of(x)] {
+            if layout.near(q, x, width) {
+                got[q] += 1.0;
+            }
+        }
+    }
+    comm.sum_f64_slice(&mut got);
+    got
 }
 
 #[cfg(test)]

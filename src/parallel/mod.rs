@@ -36,7 +36,7 @@ pub use decomposition::{
 pub use domain_exchange::{halo_width, DomainExchange, ExchangeCounters};
 pub use exchange::{NoExchange, StepExchange};
 pub use halo::{HaloComm, HaloPlan, Word};
-pub use layout::{ghost_count, DecompositionKind, Layout};
+pub use layout::{ghost_count, ghosts_per_rank, DecompositionKind, Layout};
 pub use migrate::{migrate, Migratable, MigrationStats};
 #[cfg(feature = "mpi")]
 pub use mpi_comm::{MpiComm, MpiInitError};
