@@ -28,10 +28,14 @@ use std::process::ExitCode;
 /// papers/parallel_efficiency/ghosts.md and ghosts.csv.
 #[derive(Parser)]
 struct Cli {
-    /// Rank counts, comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = [2usize, 4, 8, 16, 32, 64, 128, 256])]
+    /// Rank counts, comma-separated. Other than the default, the table is
+    /// printed and papers/ is left as it is.
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_RANKS)]
     ranks: Vec<usize>,
 }
+
+/// The rank counts of the paper's table.
+const DEFAULT_RANKS: [usize; 8] = [2, 4, 8, 16, 32, 64, 128, 256];
 
 /// The efficiency paper's cases (`parallel_efficiency_paper`'s `CASES`):
 /// name, file, spacing override, particles in one lattice plane across the
@@ -184,8 +188,12 @@ fn run(cli: Cli) -> Result<()> {
         }
         writeln!(md)?;
     }
-    write_atomic(&dir.join("ghosts.md"), md.as_bytes())?;
-    write_atomic(&dir.join("ghosts.csv"), csv.as_bytes())?;
     print!("{md}");
+    if cli.ranks == DEFAULT_RANKS {
+        write_atomic(&dir.join("ghosts.md"), md.as_bytes())?;
+        write_atomic(&dir.join("ghosts.csv"), csv.as_bytes())?;
+    } else {
+        eprintln!("(rank counts other than the paper's: papers/parallel_efficiency left as it is)");
+    }
     Ok(())
 }
