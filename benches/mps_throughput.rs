@@ -79,9 +79,10 @@ struct Spec {
 
 const SPECS: &[Spec] = &[
     // 600 timed steps end at t ≈ 0.23 s, before the surge hits the right
-    // wall (t ≈ 0.258 s, step ≈ 706 at this size), where a pressure spike in
-    // the corner currently collapses dt ~100× and stalls the run: timing
-    // through it would measure that stall, not throughput.
+    // wall (t ≈ 0.258 s, step ≈ 706 at this size): every size is timed in
+    // the same phase of the flow (the collapse), so the rows compare. (The
+    // impact no longer stalls the run: the whole case to 0.35 s at this
+    // spacing takes 1174 steps.)
     Spec {
         label: "dam2d-2k",
         dim: 2,

@@ -3,7 +3,7 @@
 //! bound set by the PPE tolerance, every global id exactly once after every
 //! step's migration, and rebalancing (slabs re-cut as the dam break moves
 //! the water sideways) changing nothing beyond that bound; then the same
-//! on four ranks cut into bisection boxes.
+//! on four ranks cut into bisection boxes, and with a thin plate.
 //!
 //! The bound. Each PPE solve stops at a relative residual below `tol`
 //! (1e-10 here, set by the tests); the serial global AMG and the per-rank
@@ -409,4 +409,106 @@ fn two_rank_frames_are_pieces_holding_the_one_rank_particles() {
         .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+/// The dam break against a thin plate 2.1 l0 from the column's face (so
+/// the plate is inside the face particles' neighbourhoods from the first
+/// step), 0.1 m high: the foot of the column runs into it and up it. The
+/// viscosity is raised to 0.01 m²/s so that the viscous term, the one sum
+/// that reads the frames found at the end of the previous step (after the
+/// migration on several ranks), moves the particles measurably.
+const PLATE_X: f64 = 0.152;
+const PLATE_TOP: f64 = 0.1;
+const PLATE_SETS: &[&str] = &[
+    "solver.rel_tol=1e-10",
+    "solver.max_iter=2000",
+    "walls.1.corner=[0.152, 0.0]",
+    "fluid.viscosity=0.01",
+];
+
+/// Moves, from `before` to `after` (by id), that pass through the plate's
+/// line below its top edge (going over the free edge is allowed).
+fn plate_crossings(before: &Fields<2>, after: &Fields<2>) -> usize {
+    after
+        .iter()
+        .filter(|(id, (x, _, _))| {
+            let a = before[*id].0;
+            let (da, db) = (a[0] - PLATE_X, x[0] - PLATE_X);
+            da * db < 0.0 && a[1] + (x[1] - a[1]) * da / (da - db) < PLATE_TOP
+        })
+        .count()
+}
+
+/// Thin plates on several ranks: every particle keeps its side of a plate
+/// as its position at the start of the step, so nothing about the side
+/// travels with a migrating particle or a ghost; the ranks must then see
+/// the plate exactly as one rank does. Slabs on 2 and 3 ranks (the
+/// horizontal cuts cross the plate, on 3 ranks just below its top edge)
+/// and bisection boxes on 4: the same fields as the serial run within the
+/// module's bound, and no particle through the plate on any step (rank 0
+/// gathers the particles after every step and counts).
+#[test]
+fn thin_plate_on_several_ranks_matches_serial_and_is_never_crossed() {
+    const CASE: &str = "cases2d/dam_break_plate.ron";
+    let steps = 150;
+    let mut sim = common::sim2(CASE, PLATE_SETS);
+    let mut before = fields(&sim.state.particles);
+    let mut serial_crossings = 0;
+    for _ in 0..steps {
+        sim.step().expect("serial step");
+        let after = fields(&sim.state.particles);
+        serial_crossings += plate_crossings(&before, &after);
+        before = after;
+    }
+    // The test shows something only if water is pressed against the plate.
+    let serial_near = before
+        .values()
+        .filter(|(x, _, _)| (x[0] - PLATE_X).abs() < 0.00365 && x[1] < PLATE_TOP)
+        .count();
+    assert_eq!(serial_crossings, 0, "serial: particles crossed the plate");
+    assert!(
+        serial_near > 20,
+        "only {serial_near} particles within l0 of the plate: the test shows nothing"
+    );
+    let reference = before;
+    for (kind, ranks) in [
+        (DecompositionKind::Slabs, 2),
+        (DecompositionKind::Slabs, 3),
+        (DecompositionKind::Bisection, 4),
+    ] {
+        let out = ThreadComm::run_owned(ranks, |c| {
+            let s = common::setup2(CASE, PLATE_SETS);
+            let n = s.particles.len();
+            let mut sim = RankedSimulation::new(s, Box::new(c), kind, None).expect("ranked setup");
+            let mut before = sim.gather().map(|p| fields(&p));
+            let mut crossings = 0;
+            for k in 0..steps {
+                sim.step().expect("step");
+                check_ids(sim.comm(), sim.owned_ids(), n, k as u64 + 1);
+                let after = sim.gather().map(|p| fields(&p));
+                if let (Some(b), Some(a)) = (&before, &after) {
+                    crossings += plate_crossings(b, a);
+                }
+                before = after;
+            }
+            let moved = sim.comm().sum_usize(sim.counters().sent as usize);
+            (before, crossings, moved)
+        });
+        let (root, crossings, moved) = out.into_iter().next().expect("rank 0");
+        let f = root.expect("rank 0 gathers");
+        let (l0, u0, p0) = scales_2d();
+        let (dx, du, dp) = differences(&reference, &f);
+        println!(
+            "plate, {ranks} ranks ({kind:?}), {steps} steps: |dx| {:.2e} l0, |du| {:.2e} sqrt(gH), |dp| {:.2e} rho g H; {moved} migrations, {crossings} crossings",
+            dx / l0,
+            du / u0,
+            dp / p0
+        );
+        assert_eq!(crossings, 0, "{ranks} ranks: particles crossed the plate");
+        assert!(
+            moved > 0,
+            "{ranks} ranks: no migration: the test shows nothing"
+        );
+        within_bound(ranks, (dx / l0, du / u0, dp / p0));
+    }
 }

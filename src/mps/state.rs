@@ -147,7 +147,9 @@ impl<const D: usize> State<D> {
     }
 
     /// Marks the current positions as the start of a step: each particle's
-    /// side of any thin plate is where it is now. Call between steps only.
+    /// side of any thin plate is where it is now. Call between steps only
+    /// (the end of one step is the start of the next: the step's last
+    /// search, `StepExchange::settle`, calls it too).
     pub fn begin_step(&mut self) {
         if !self.side_reference.is_empty() {
             self.side_reference.clone_from(&self.particles.position);

@@ -206,11 +206,11 @@ impl<const D: usize> DomainExchange<D> {
         append_ghosts(comm, &self.plan, p);
         self.counters.ghost_steps += self.plan.n_ghost() as u64;
         self.counters.steps += 1;
-        if sorted {
-            // Reordered: the plate sides must follow (as the serial sort
-            // does; only one rank can have plates).
-            state.begin_step();
-        }
+        // Plate sides are the positions as they are now, owned and ghosts
+        // alike, as in the serial `settle`: every particle was put back on
+        // its own side during the step, so nothing about a side has to
+        // travel with a migrating particle or a ghost.
+        state.begin_step();
         state.refresh_search();
     }
 }

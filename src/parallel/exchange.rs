@@ -88,6 +88,10 @@ impl<const D: usize> StepExchange<D> for NoExchange {
         here
     }
     fn settle(&mut self, _: &dyn Comm, state: &mut State<D>) {
+        // The frames found here serve the next step (its explicit part at
+        // these positions), so they take these positions as the plate
+        // sides, as that step's `begin_step` will (see `State::begin_step`).
+        state.begin_step();
         state.refresh_search();
     }
     fn sort_by_cell(&mut self, _: &dyn Comm, state: &mut State<D>) {

@@ -40,12 +40,6 @@ impl<const D: usize> RankedSimulation<D> {
         rebalance: Option<RebalancePolicy>,
     ) -> Result<Self> {
         if comm.size() > 1 {
-            if setup.markers.has_plates() {
-                bail!(
-                    "thin plates are not supported on several ranks yet (a particle's side of \
-                     a plate is not carried through migration); run this case on one rank"
-                );
-            }
             if setup.pressure_average.is_some() {
                 bail!(
                     "output.pressure_average is not supported on several ranks yet (the window \
