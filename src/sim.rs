@@ -170,7 +170,8 @@ impl<const D: usize> Simulation<D> {
         self.waits.add(&stats.waits);
         self.wall_corrections += stats.wall_corrections as u64;
         self.last = stats;
-        self.sample_averages();
+        let owned = ex.owned(self.state.particles.len());
+        self.sample_averages(owned);
         Ok(stats)
     }
 
@@ -195,23 +196,33 @@ impl<const D: usize> Simulation<D> {
 
     /// Collective: probe values over the first `n_owned` particles of every
     /// rank (the owned ones; ghosts would count twice), with the walls at
-    /// the current time. Time-averaged probes are refused on several ranks
-    /// (`parallel::ranked`), so every value is instantaneous.
+    /// the current time; time-averaged probes as their running mean once
+    /// they have a sample (the same on every rank: each sample was reduced
+    /// over the ranks).
     pub fn probe_values_in(&self, n_owned: usize, comm: &dyn Comm) -> Vec<f64> {
-        let p = &self.state.particles;
         self.probes
             .iter()
-            .map(|probe| {
-                output::probes::evaluate_in(
-                    &self.carried_probe(probe),
-                    &p.position[..n_owned],
-                    &p.pressure[..n_owned],
-                    &p.velocity[..n_owned],
-                    self.params.spacing,
-                    comm,
-                )
+            .zip(&self.averages)
+            .map(|(probe, avg)| match avg.as_ref().and_then(|a| a.mean()) {
+                Some(mean) => mean,
+                None => self.instantaneous_in(probe, n_owned, comm),
             })
             .collect()
+    }
+
+    /// Collective: one probe's value now over every rank's first `n_owned`
+    /// particles (on one rank, all of them: equal to [`Self::instantaneous`]
+    /// bit for bit).
+    fn instantaneous_in(&self, probe: &Probe<D>, n_owned: usize, comm: &dyn Comm) -> f64 {
+        let p = &self.state.particles;
+        output::probes::evaluate_in(
+            &self.carried_probe(probe),
+            &p.position[..n_owned],
+            &p.pressure[..n_owned],
+            &p.velocity[..n_owned],
+            self.params.spacing,
+            comm,
+        )
     }
 
     fn instantaneous(&self, probe: &Probe<D>, particles: &Particles<D>) -> f64 {
@@ -220,12 +231,12 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Feeds the time-averaged probes their value after a step.
-    fn sample_averages(&mut self) {
+    /// Collective on several ranks (`n_owned`: this rank's owned
+    /// particles): every rank gets the same sample, so the means agree.
+    fn sample_averages(&mut self, n_owned: usize) {
         for k in 0..self.probes.len() {
             if self.averages[k].is_some() {
-                // One rank's particles: time averages are refused on
-                // several ranks (`parallel::ranked`).
-                let v = self.instantaneous(&self.probes[k], &self.state.particles);
+                let v = self.instantaneous_in(&self.probes[k], n_owned, self.comm.as_ref());
                 if let Some(a) = self.averages[k].as_mut() {
                     a.push(self.time, v);
                 }

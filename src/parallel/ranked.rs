@@ -40,13 +40,6 @@ impl<const D: usize> RankedSimulation<D> {
         rebalance: Option<RebalancePolicy>,
     ) -> Result<Self> {
         if comm.size() > 1 {
-            if setup.pressure_average.is_some() {
-                bail!(
-                    "output.pressure_average is not supported on several ranks yet (the window \
-                     mean is sampled every step from one rank's particles); run this case on \
-                     one rank or remove pressure_average"
-                );
-            }
             if setup.solver.solver == LinearSolver::Direct {
                 bail!("solver.solver = Direct has no distributed version: use Bicgstab on several ranks");
             }
