@@ -39,10 +39,8 @@ impl<const D: usize> RankedSimulation<D> {
         decomposition: DecompositionKind,
         rebalance: Option<RebalancePolicy>,
     ) -> Result<Self> {
-        if comm.size() > 1 {
-            if setup.solver.solver == LinearSolver::Direct {
-                bail!("solver.solver = Direct has no distributed version: use Bicgstab on several ranks");
-            }
+        if comm.size() > 1 && setup.solver.solver == LinearSolver::Direct {
+            bail!("solver.solver = Direct has no distributed version: use Bicgstab on several ranks");
         }
         let mut ex = DomainExchange::split(
             comm.as_ref(),
