@@ -40,7 +40,9 @@ impl<const D: usize> RankedSimulation<D> {
         rebalance: Option<RebalancePolicy>,
     ) -> Result<Self> {
         if comm.size() > 1 && setup.solver.solver == LinearSolver::Direct {
-            bail!("solver.solver = Direct has no distributed version: use Bicgstab on several ranks");
+            bail!(
+                "solver.solver = Direct has no distributed version: use Bicgstab on several ranks"
+            );
         }
         let mut ex = DomainExchange::split(
             comm.as_ref(),
@@ -171,15 +173,26 @@ impl<const D: usize> RankedSimulation<D> {
         self.output(out, writer.as_mut(), &mut frames)?;
         let mut next_output = self.sim.output_interval;
         let end = self.sim.end_time;
+        // The state before each step (owned particles and ghosts, matching
+        // the halo plan, which a failed step leaves as it was).
+        let mut backup = self.sim.state.particles.clone();
         while self.sim.time < end - 1e-12 {
+            backup.clone_from(&self.sim.state.particles);
             if let Err(failure) = self.step() {
                 bar.abandon();
+                let written =
+                    self.write_last_good(out, writer.as_mut(), &mut frames, backup, &failure);
+                let shared = self.fails_alike(&failure);
                 let fail = RunFailure {
                     step: self.sim.steps + 1,
                     time: self.sim.time,
                     failure,
-                    written: String::new(),
+                    written,
                 };
+                if shared {
+                    let wall = started.elapsed().as_secs_f64();
+                    self.write_summary(out, writer.as_mut(), wall, Some(fail.to_string()))?;
+                }
                 return Err(fail.into());
             }
             if self.sim.time >= next_output - 1e-12 || self.sim.time >= end - 1e-12 {
@@ -192,6 +205,18 @@ impl<const D: usize> RankedSimulation<D> {
         }
         bar.finish();
         let wall = started.elapsed().as_secs_f64();
+        self.write_summary(out, writer.as_mut(), wall, None)
+    }
+
+    /// Collective: the run's summary with global counts, written by rank 0
+    /// (`None` elsewhere); `failure` names why a run stopped early.
+    fn write_summary(
+        &mut self,
+        out: &Path,
+        writer: Option<&mut RootWriter>,
+        wall: f64,
+        failure: Option<String>,
+    ) -> Result<Option<RunSummary>> {
         let particles = self.global_count();
         let c = self.ex.counters;
         let migrated = self.comm().sum_usize(c.sent as usize);
@@ -218,7 +243,7 @@ impl<const D: usize> RankedSimulation<D> {
             (t.correction - w.correction).to_bits(),
         ];
         let by_rank = self.comm().all_gather_u64(&mine);
-        let Some(w) = writer.as_mut() else {
+        let Some(w) = writer else {
             return Ok(None);
         };
         w.probes.flush()?;
@@ -264,8 +289,55 @@ impl<const D: usize> RankedSimulation<D> {
             .map(|c| c[2..].iter().map(|&b| f64::from_bits(b)).collect())
             .collect();
         s.insert_extra("work_seconds_by_rank", phases);
+        if let Some(f) = failure {
+            s.insert_extra("failure", f);
+        }
         output::write_json(&out.join("summary.json"), &s)?;
         Ok(Some(s))
+    }
+
+    /// True when every rank's step failed with `failure`'s kind, so that
+    /// collectives (a last frame, the summary) can follow: the votes in
+    /// the step make all failures shared except a pressure-matrix error
+    /// from a rank's own rows.
+    fn fails_alike(&self, failure: &StepFailure) -> bool {
+        self.comm().size() == 1 || !matches!(failure, StepFailure::Matrix(_))
+    }
+
+    /// After a failed step (its time not advanced): puts `backup`, the
+    /// state before the step, back and writes it as a frame; returns what
+    /// to add to the failure's message. Collective, so only for failures
+    /// every rank sees alike ([`Self::fails_alike`]); otherwise nothing is
+    /// written (the other ranks would wait for it in the frame's
+    /// collectives).
+    fn write_last_good(
+        &mut self,
+        out: &Path,
+        writer: Option<&mut RootWriter>,
+        frames: &mut usize,
+        backup: Particles<D>,
+        failure: &StepFailure,
+    ) -> String {
+        if !self.fails_alike(failure) || !self.sim.write_vtk {
+            return String::new();
+        }
+        self.sim.state.particles = backup;
+        let time = self.sim.time;
+        let written = if self.comm().size() == 1 {
+            self.output_gathered_frame(out, writer)
+        } else {
+            self.write_pieces(out, *frames).and_then(|name| {
+                *frames += 1;
+                if let Some(w) = writer {
+                    w.pvd.push(time, &name)?;
+                }
+                Ok(name)
+            })
+        };
+        match written {
+            Ok(file) => format!("; last good state (t = {time:.6} s) written to {file}"),
+            Err(e) => format!("; writing the last good state failed too: {e:#}"),
+        }
     }
 
     /// Collective: writes frame number `*frames` (when frames are on) and,
@@ -335,6 +407,20 @@ impl<const D: usize> RankedSimulation<D> {
         }
         w.probes.push(time, &self.sim.probe_values_of(&all))?;
         Ok(())
+    }
+
+    /// Collective (one rank): the gathered frame alone, no probe row;
+    /// returns its file name.
+    fn output_gathered_frame(&self, out: &Path, writer: Option<&mut RootWriter>) -> Result<String> {
+        let all = self.gather();
+        let (Some(w), Some(all)) = (writer, all) else {
+            return Ok(String::new());
+        };
+        let name = format!("particles_{:05}.vtu", w.frames);
+        write_frame(&out.join(&name), &all, &self.sim.state.markers)?;
+        w.pvd.push(self.sim.time, &name)?;
+        w.frames += 1;
+        Ok(name)
     }
 
     /// This rank's decomposition counters.
