@@ -58,6 +58,23 @@ fn differences<const D: usize>(a: &Fields<D>, b: &Fields<D>) -> (f64, f64, f64) 
     d
 }
 
+/// [`differences`] in units of `scales` (spacing, sqrt(g H), ρ g H), printed
+/// after `label`.
+fn scaled_differences<const D: usize>(
+    label: &str,
+    a: &Fields<D>,
+    b: &Fields<D>,
+    (l0, u0, p0): (f64, f64, f64),
+) -> (f64, f64, f64) {
+    let (dx, du, dp) = differences(a, b);
+    let d = (dx / l0, du / u0, dp / p0);
+    println!(
+        "{label}: |dx| {:.2e} l0, |du| {:.2e} sqrt(gH), |dp| {:.2e} rho g H",
+        d.0, d.1, d.2
+    );
+    d
+}
+
 /// Checks on rank 0 that the owned ids of all ranks are `0..n`, each once.
 fn check_ids(comm: &dyn Comm, ids: &[u64], n: usize, step: u64) {
     let counts = comm.all_gather_u64(&[ids.len() as u64]);
@@ -177,17 +194,14 @@ fn ranks_match_serial<const D: usize>(
     setup: impl Fn() -> Setup<D> + Sync + Copy,
     (kind, ranks, policy): (DecompositionKind, &[usize], Option<RebalancePolicy>),
     steps: usize,
-    (l0, u0, p0): (f64, f64, f64),
+    scales: (f64, f64, f64),
 ) {
     for &ranks in ranks {
         let (f, moved, rebalances, exceeded) = ranked_as(setup, ranks, kind, steps, policy);
-        let (dx, du, dp) = differences(reference, &f);
-        println!(
-            "{label}, {ranks} ranks ({kind:?}, {rebalances} re-cuts), {steps} steps: |dx| {:.2e} l0, |du| {:.2e} sqrt(gH), |dp| {:.2e} rho g H; {moved} migrations",
-            dx / l0,
-            du / u0,
-            dp / p0
+        let what = format!(
+            "{label}, {ranks} ranks ({kind:?}, {rebalances} re-cuts), {steps} steps, {moved} migrations"
         );
+        let d = scaled_differences(&what, reference, &f, scales);
         assert_eq!(exceeded, 0, "halo margin exceeded");
         assert!(
             moved > 0,
@@ -199,7 +213,7 @@ fn ranks_match_serial<const D: usize>(
                 "{ranks} ranks: never re-cut: the test shows nothing"
             );
         }
-        within_bound(ranks, (dx / l0, du / u0, dp / p0));
+        within_bound(ranks, d);
     }
 }
 
@@ -496,20 +510,16 @@ fn thin_plate_on_several_ranks_matches_serial_and_is_never_crossed() {
         });
         let (root, crossings, moved) = out.into_iter().next().expect("rank 0");
         let f = root.expect("rank 0 gathers");
-        let (l0, u0, p0) = scales_2d();
-        let (dx, du, dp) = differences(&reference, &f);
-        println!(
-            "plate, {ranks} ranks ({kind:?}), {steps} steps: |dx| {:.2e} l0, |du| {:.2e} sqrt(gH), |dp| {:.2e} rho g H; {moved} migrations, {crossings} crossings",
-            dx / l0,
-            du / u0,
-            dp / p0
+        let what = format!(
+            "plate, {ranks} ranks ({kind:?}), {steps} steps, {moved} migrations, {crossings} crossings"
         );
+        let d = scaled_differences(&what, &reference, &f, scales_2d());
         assert_eq!(crossings, 0, "{ranks} ranks: particles crossed the plate");
         assert!(
             moved > 0,
             "{ranks} ranks: no migration: the test shows nothing"
         );
-        within_bound(ranks, (dx / l0, du / u0, dp / p0));
+        within_bound(ranks, d);
     }
 }
 
