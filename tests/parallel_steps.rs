@@ -523,63 +523,70 @@ fn thin_plate_on_several_ranks_matches_serial_and_is_never_crossed() {
     }
 }
 
-/// A run that fails on two ranks stops as a serial one does: the reason
-/// with the step and time, the state before the failed step written as a
-/// last frame (pieces holding every particle once, listed last in the
-/// `.pvd`, at the time the message gives) and the failure in the summary.
-/// The column is thrown upward out of a domain that ends 8 mm above it.
+/// A run that fails on one or two ranks stops as a serial one does: the
+/// reason with the step and time, the state before the failed step written
+/// as a last frame (a `.vtu` on one rank, pieces on two, holding every
+/// particle once, listed last in the `.pvd`, at the time the message gives)
+/// and the failure in the summary. The column is thrown upward out of a
+/// domain that ends 8 mm above it.
 #[test]
-fn failing_run_on_two_ranks_keeps_the_last_good_frame() {
+fn failing_ranked_run_keeps_the_last_good_frame() {
     let sets = [
         "domain=(min: [-0.05, -0.05], max: [0.65, 0.30])",
         "fluid_blocks.0.velocity=[0.0, 1.0]",
         "time.end=0.05",
         "output.interval=0.002",
     ];
-    let dir = common::tmp::tmpdir("failing_two_ranks");
     let n = common::setup2(DAM_2D, &sets).particles.len();
-    let errors = ThreadComm::run_owned(2, |c| {
-        let s = common::setup2(DAM_2D, &sets);
-        let mut sim = RankedSimulation::new(s, Box::new(c), DecompositionKind::Slabs, None)
-            .expect("ranked setup");
-        let err = sim
-            .run(&dir, true)
-            .expect_err("the water leaves the domain");
-        format!("{err:#}")
-    });
-    let msg = &errors[0];
-    println!("{msg}");
-    for needle in ["step ", "left the domain", "last good state (t = "] {
+    for ranks in [1, 2] {
+        let dir = common::tmp::tmpdir(&format!("failing_{ranks}_ranks"));
+        let errors = ThreadComm::run_owned(ranks, |c| {
+            let s = common::setup2(DAM_2D, &sets);
+            let mut sim = RankedSimulation::new(s, Box::new(c), DecompositionKind::Slabs, None)
+                .expect("ranked setup");
+            let err = sim
+                .run(&dir, true)
+                .expect_err("the water leaves the domain");
+            format!("{err:#}")
+        });
+        let msg = &errors[0];
+        println!("{ranks} ranks: {msg}");
+        for needle in ["step ", "left the domain", "last good state (t = "] {
+            assert!(
+                msg.contains(needle),
+                "{ranks} ranks: rank 0's error lacks `{needle}`: {msg}"
+            );
+        }
+        let written = msg
+            .split("written to ")
+            .nth(1)
+            .unwrap_or_else(|| panic!("no frame named: {msg}"))
+            .trim();
+        let pvd = mpsbem::output::PvdCollection::load(dir.join("particles.pvd"), f64::INFINITY)
+            .expect("pvd reads");
+        let last = pvd.entries().last().expect("frames listed");
+        assert_eq!(last.file, written, "the last good frame is listed last");
         assert!(
-            msg.contains(needle),
-            "rank 0's error lacks `{needle}`: {msg}"
+            msg.contains(&format!("last good state (t = {:.6} s)", last.time)),
+            "{msg}"
         );
+        let pieces = if ranks == 1 {
+            vec![dir.join(written)]
+        } else {
+            mpsbem::output::pvtu_pieces(&dir.join(written)).expect("pvtu reads")
+        };
+        let mut ids: Vec<i64> = pieces
+            .iter()
+            .flat_map(|p| frame_ids(p))
+            .filter(|&i| i >= 0)
+            .collect();
+        ids.sort_unstable();
+        assert_eq!(
+            ids,
+            (0..n as i64).collect::<Vec<_>>(),
+            "{ranks} ranks: every particle once"
+        );
+        let summary = std::fs::read_to_string(dir.join("summary.json")).expect("summary written");
+        assert!(summary.contains("left the domain"), "{summary}");
     }
-    let written = msg
-        .split("written to ")
-        .nth(1)
-        .unwrap_or_else(|| panic!("no frame named: {msg}"))
-        .trim();
-    let pvd = mpsbem::output::PvdCollection::load(dir.join("particles.pvd"), f64::INFINITY)
-        .expect("pvd reads");
-    let last = pvd.entries().last().expect("frames listed");
-    assert_eq!(last.file, written, "the last good frame is listed last");
-    assert!(
-        msg.contains(&format!("last good state (t = {:.6} s)", last.time)),
-        "{msg}"
-    );
-    let mut ids: Vec<i64> = mpsbem::output::pvtu_pieces(&dir.join(written))
-        .expect("pvtu reads")
-        .iter()
-        .flat_map(|p| frame_ids(p))
-        .filter(|&i| i >= 0)
-        .collect();
-    ids.sort_unstable();
-    assert_eq!(
-        ids,
-        (0..n as i64).collect::<Vec<_>>(),
-        "every particle once"
-    );
-    let summary = std::fs::read_to_string(dir.join("summary.json")).expect("summary written");
-    assert!(summary.contains("left the domain"), "{summary}");
 }

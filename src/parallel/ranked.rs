@@ -398,15 +398,27 @@ impl<const D: usize> RankedSimulation<D> {
         let (Some(w), Some(all)) = (writer, all) else {
             return Ok(());
         };
-        let time = self.sim.time;
         if self.sim.write_vtk {
-            let name = format!("particles_{:05}.vtu", w.frames);
-            write_frame(&out.join(&name), &all, &self.sim.state.markers)?;
-            w.pvd.push(time, &name)?;
-            w.frames += 1;
+            self.write_gathered_frame(out, w, &all)?;
         }
-        w.probes.push(time, &self.sim.probe_values_of(&all))?;
+        w.probes
+            .push(self.sim.time, &self.sim.probe_values_of(&all))?;
         Ok(())
+    }
+
+    /// Rank 0 (one rank): `all` as the next plain `.vtu` frame, listed in
+    /// the `.pvd`; returns its file name.
+    fn write_gathered_frame(
+        &self,
+        out: &Path,
+        w: &mut RootWriter,
+        all: &Particles<D>,
+    ) -> Result<String> {
+        let name = format!("particles_{:05}.vtu", w.frames);
+        write_frame(&out.join(&name), all, &self.sim.state.markers)?;
+        w.pvd.push(self.sim.time, &name)?;
+        w.frames += 1;
+        Ok(name)
     }
 
     /// Collective (one rank): the gathered frame alone, no probe row;
@@ -416,11 +428,7 @@ impl<const D: usize> RankedSimulation<D> {
         let (Some(w), Some(all)) = (writer, all) else {
             return Ok(String::new());
         };
-        let name = format!("particles_{:05}.vtu", w.frames);
-        write_frame(&out.join(&name), &all, &self.sim.state.markers)?;
-        w.pvd.push(self.sim.time, &name)?;
-        w.frames += 1;
-        Ok(name)
+        self.write_gathered_frame(out, w, &all)
     }
 
     /// This rank's decomposition counters.
