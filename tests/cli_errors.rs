@@ -614,6 +614,7 @@ fn out_of_range_model_and_solver_options() {
         ("mps.collision.restitution=1.5", "mps.collision.restitution"),
         ("solver.rel_tol=-1", "solver.rel_tol"),
         ("solver.max_iter=0", "solver.max_iter"),
+        ("mps.source=MixedRelaxation(time: 0.0)", "mps.source"),
     ]
     .iter()
     .enumerate()

@@ -536,10 +536,13 @@ pub struct MpsSpec {
     /// Include the mirror of `i` itself in the PPE diagonal (the source
     /// report's printed form). Default false; see `mps::ppe`.
     pub ppe_self_mirror: bool,
-    /// PPE source term. Default `Mixed(gamma: 0.01)`. Also `Density`
-    /// (Koshizuka & Oka 1996), `HigherOrder` (Khayyer & Gotoh 2009) and
-    /// `ErrorCompensating` (Khayyer & Gotoh 2011); see
-    /// `mps::params::SourceTerm` for the equations.
+    /// PPE source term. Default `Mixed(gamma: 0.01)`. Also
+    /// `MixedRelaxation(time: T)` (the mixed source with its density part
+    /// relaxing over T seconds, γ = Δt/T: use it to lower the time step
+    /// without raising the spurious speed), `Density` (Koshizuka & Oka
+    /// 1996), `HigherOrder` (Khayyer & Gotoh 2009) and `ErrorCompensating`
+    /// (Khayyer & Gotoh 2011); see `mps::params::SourceTerm` for the
+    /// equations.
     pub source: crate::mps::params::SourceTerm,
     /// Pressure of mirror images in the gradient: `Mirror` (default, the
     /// real particle's: ∂P/∂n = 0 at walls) or `Hydrostatic` (corrected

@@ -391,6 +391,16 @@ where
                 );
             }
         }
+        if let crate::mps::params::SourceTerm::MixedRelaxation { time } = case.mps.source {
+            if !(time.is_finite() && time > 0.0) {
+                return field_err(
+                    "mps.source",
+                    format!(
+                        "MixedRelaxation(time: {time}) needs a relaxation time > 0 [s], e.g. 20 spacings / sqrt(2 g H)"
+                    ),
+                );
+            }
+        }
         let sv = &case.solver;
         if !(sv.rel_tol > 0.0 && sv.rel_tol < 1.0) {
             return field_err(

@@ -24,6 +24,18 @@ pub enum SourceTerm {
     /// `∇²P = ρ/Δt ∇·u* − γ ρ/Δt² (n* − n0)/n0`. The divergence part gives
     /// smooth pressure; the small density part stops drift of the volume.
     Mixed { gamma: f64 },
+    /// The mixed source with its density part relaxing over a fixed time
+    /// `time` [s] instead of a fixed fraction per step: `Mixed` with
+    /// `γ = min(Δt / time, 1)`. With a fixed γ the density part's velocity
+    /// correction per step, `Δt ∇P/ρ ∝ γ/Δt`, grows as the step shrinks,
+    /// and so does the spurious particle speed: in the L/l0 = 50 standing
+    /// wave 0.056, 0.074, 0.108, 0.174 m/s at Courant 0.2, 0.1, 0.05,
+    /// 0.025 with γ = 0.01 (the wave is lost at 0.025), against
+    /// 0.06 m/s at every one of these steps with the time fixed
+    /// (`papers/smoothing_damping/`, `tests/source_relaxation.rs`).
+    /// `Mixed(gamma: 0.01)` at the default step `0.2 l0 / sqrt(2 g H)` is
+    /// `time = 20 l0 / sqrt(2 g H)` (0.064 s at l0 = 0.01 m, H = 0.5 m).
+    MixedRelaxation { time: f64 },
     /// Higher-order source of Khayyer & Gotoh (2009, Coastal Eng. 56,
     /// "Modified moving particle semi-implicit methods for the prediction
     /// of 2D wave impact pressure"): the time derivative of the number

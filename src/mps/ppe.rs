@@ -46,7 +46,9 @@ impl VelocityTerm {
     pub fn of(source: SourceTerm) -> Self {
         match source {
             SourceTerm::Density => VelocityTerm::None,
-            SourceTerm::Mixed { .. } => VelocityTerm::Divergence,
+            SourceTerm::Mixed { .. } | SourceTerm::MixedRelaxation { .. } => {
+                VelocityTerm::Divergence
+            }
             SourceTerm::HigherOrder | SourceTerm::ErrorCompensating => VelocityTerm::DensityRate,
         }
     }
@@ -205,6 +207,10 @@ pub fn source<const D: usize>(
             match params.source {
                 SourceTerm::Density => rho / (dt * dt) * density_dev,
                 SourceTerm::Mixed { gamma } => {
+                    -rho / dt * velocity_term[i] + gamma * rho / (dt * dt) * density_dev
+                }
+                SourceTerm::MixedRelaxation { time } => {
+                    let gamma = (dt / time).min(1.0);
                     -rho / dt * velocity_term[i] + gamma * rho / (dt * dt) * density_dev
                 }
                 SourceTerm::HigherOrder => sources::higher_order(rho, n0, dt, velocity_term[i]),
