@@ -35,6 +35,9 @@ pub enum SourceTerm {
     /// (`papers/smoothing_damping/`, `tests/source_relaxation.rs`).
     /// `Mixed(gamma: 0.01)` at the default step `0.2 l0 / sqrt(2 g H)` is
     /// `time = 20 l0 / sqrt(2 g H)` (0.064 s at l0 = 0.01 m, H = 0.5 m).
+    /// Under refinement keep `time` in seconds: the correction per step is
+    /// then ∝ 1/time at every spacing, where with a fixed γ at a fixed
+    /// Courant number it grows as 1/l0.
     MixedRelaxation { time: f64 },
     /// Higher-order source of Khayyer & Gotoh (2009, Coastal Eng. 56,
     /// "Modified moving particle semi-implicit methods for the prediction
