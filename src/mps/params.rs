@@ -56,6 +56,18 @@ pub enum SourceTerm {
     ErrorCompensating,
 }
 
+impl SourceTerm {
+    /// The density part's weight γ of the mixed sources at step `dt`
+    /// (`MixedRelaxation`: `min(dt / time, 1)`); `None` for the others.
+    pub fn mixed_gamma(&self, dt: f64) -> Option<f64> {
+        match *self {
+            SourceTerm::Mixed { gamma } => Some(gamma),
+            SourceTerm::MixedRelaxation { time } => Some((dt / time).min(1.0)),
+            _ => None,
+        }
+    }
+}
+
 /// Pressure carried by mirror images.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
 pub enum WallPressure {

@@ -197,6 +197,7 @@ pub fn source<const D: usize>(
 ) -> Vec<f64> {
     let rho = params.density;
     let n0 = params.kn.n0;
+    let gamma = params.source.mixed_gamma(dt).unwrap_or(0.0);
     (0..n_star.len())
         .into_par_iter()
         .map(|i| {
@@ -206,11 +207,7 @@ pub fn source<const D: usize>(
             let density_dev = (n_star[i] - n0) / n0;
             match params.source {
                 SourceTerm::Density => rho / (dt * dt) * density_dev,
-                SourceTerm::Mixed { gamma } => {
-                    -rho / dt * velocity_term[i] + gamma * rho / (dt * dt) * density_dev
-                }
-                SourceTerm::MixedRelaxation { time } => {
-                    let gamma = (dt / time).min(1.0);
+                SourceTerm::Mixed { .. } | SourceTerm::MixedRelaxation { .. } => {
                     -rho / dt * velocity_term[i] + gamma * rho / (dt * dt) * density_dev
                 }
                 SourceTerm::HigherOrder => sources::higher_order(rho, n0, dt, velocity_term[i]),
