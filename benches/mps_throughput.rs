@@ -163,7 +163,7 @@ fn load_average() -> String {
 
 fn run_child<const D: usize>(spec: &Spec, steps: usize) -> Result<serde_json::Value>
 where
-    Dim<D>: Dimension + Generators<D>,
+    Dim<D>: Dimension + Generators<D> + mpsbem::bem::BemDimension<D>,
 {
     let spacing = A / spec.k as f64;
     let case = if D == 2 {

@@ -19,12 +19,15 @@
 //! - [`output`]: VTK, CSV, JSON writers (atomic), PNG plots, probes;
 //! - [`bem`]: the boundary-element far field (linear potential flow,
 //!   inverted once) and the pure-BEM wave tank;
+//! - [`coupling`]: the MPS–BEM junction (particle pressure → far-field φ,
+//!   far-field velocity → the band's moving lower boundary);
 //! - [`case`]: the RON schema, loading, checked setup;
 //! - [`sim`]: `Simulation<D>`, the run loop, progress, summary;
 //! - [`study`]: parameter studies over `--set` variations, their metrics.
 pub mod bem;
 pub mod boundary;
 pub mod case;
+pub mod coupling;
 pub mod dim;
 pub mod exit;
 pub mod geometry;

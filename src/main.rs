@@ -141,7 +141,7 @@ fn dispatch(cmd: Command, ranks: Option<Ranks>) -> Result<()> {
                 text: &text,
                 set: &set,
             };
-            if let Some(ff) = tank_only(&c, &src)? {
+            if let Some(ff) = tank_only(&c) {
                 if ranks.is_some() {
                     bail!("a pure-BEM wave tank runs on one rank only");
                 }
@@ -168,7 +168,7 @@ fn dispatch(cmd: Command, ranks: Option<Ranks>) -> Result<()> {
                 text: &text,
                 set: &set,
             };
-            if let Some(ff) = tank_only(&c, &src)? {
+            if let Some(ff) = tank_only(&c) {
                 return print_stdout(&check_tank_case(&c, ff, &src)?);
             }
             let report = match c.dim {
@@ -232,17 +232,12 @@ fn run_study(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, quiet: bool
     Ok(())
 }
 
-/// The far field of a pure-BEM case (far field, no fluid blocks); an error
-/// for the not-yet-coupled hybrid (both).
-fn tank_only<'a>(c: &'a Case, src: &Source) -> Result<Option<&'a mpsbem::bem::FarFieldConfig>> {
+/// The far field of a pure-BEM case (far field, no fluid blocks); `None`
+/// for particle cases, the MPS–BEM hybrid (both) among them.
+fn tank_only(c: &Case) -> Option<&mpsbem::bem::FarFieldConfig> {
     match (&c.far_field, c.fluid_blocks.is_empty()) {
-        (Some(ff), true) => Ok(Some(ff)),
-        (Some(_), false) => bail!(
-            "{}: a case with both fluid_blocks and far_field is the MPS–BEM hybrid, which is not coupled yet; \
-             remove far_field for a particle run, or fluid_blocks for a pure-BEM wave tank",
-            src.at("far_field")
-        ),
-        (None, _) => Ok(None),
+        (Some(ff), true) => Some(ff),
+        _ => None,
     }
 }
 
@@ -398,7 +393,7 @@ fn write_wall_parts<const D: usize>(r: &mut String, s: &mpsbem::case::Setup<D>) 
 
 fn run<const D: usize>(c: &Case, src: &Source, out: &Path, quiet: bool) -> Result<()>
 where
-    Dim<D>: Dimension + Generators<D>,
+    Dim<D>: Dimension + Generators<D> + mpsbem::bem::BemDimension<D>,
 {
     let file = src.file;
     let s = src.setup::<D>(c)?;
@@ -446,7 +441,7 @@ fn run_ranked<const D: usize>(
     decomposition: DecompositionKind,
 ) -> Result<()>
 where
-    Dim<D>: Dimension + Generators<D>,
+    Dim<D>: Dimension + Generators<D> + mpsbem::bem::BemDimension<D>,
 {
     use mpsbem::parallel::{RankedSimulation, RebalancePolicy};
     let s = src.setup::<D>(c)?;
@@ -472,7 +467,7 @@ where
 
 fn check<const D: usize>(c: &Case, src: &Source) -> Result<String>
 where
-    Dim<D>: Dimension + Generators<D>,
+    Dim<D>: Dimension + Generators<D> + mpsbem::bem::BemDimension<D>,
 {
     let file = src.file;
     let s = src.setup::<D>(c)?;

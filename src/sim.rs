@@ -44,6 +44,8 @@ pub struct Simulation<const D: usize> {
     pub waits: PhaseTimes,
     pub wall_corrections: u64,
     pub last: StepStats,
+    /// The BEM far field below the particles (hybrid cases).
+    pub junction: Option<crate::coupling::Junction<D>>,
 }
 
 /// Why a run stopped early.
@@ -73,6 +75,7 @@ impl<const D: usize> Simulation<D> {
         );
         state.set_motion(setup.motion);
         Simulation {
+            junction: setup.junction,
             state,
             solver: PressureSolver::new(setup.solver.clone()),
             params: setup.params,
@@ -156,6 +159,10 @@ impl<const D: usize> Simulation<D> {
         // walls: placed at the step's end time, where x* is predicted.
         self.state.begin_step();
         self.state.move_walls(self.time + dt);
+        if let Some(j) = self.junction.as_mut() {
+            j.advance_markers(&mut self.state.markers, dt);
+            self.state.markers_moved();
+        }
         let stats = advance_with(
             &mut self.state,
             &self.params,
@@ -164,6 +171,11 @@ impl<const D: usize> Simulation<D> {
             self.comm.as_ref(),
             ex,
         )?;
+        if let Some(j) = self.junction.as_mut() {
+            let s = &self.state;
+            j.take_pressure(&s.particles.pressure, &s.grid, &s.markers)
+                .map_err(StepFailure::Junction)?;
+        }
         self.time += dt;
         self.steps += 1;
         self.times.add(&stats.times);

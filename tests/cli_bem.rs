@@ -71,7 +71,7 @@ fn bem_tank_check_and_run() {
 }
 
 #[test]
-fn hybrid_case_is_refused_clearly() {
+fn hybrid_with_a_bem_free_surface_is_refused_clearly() {
     let dir = std::env::temp_dir().join(format!("mpsbem_cli_hybrid_{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp");
     let case = dir.join("hybrid.ron");
@@ -85,6 +85,11 @@ fn hybrid_case_is_refused_clearly() {
     let out = bin().arg("check").arg(&case).output().expect("runs");
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert!(err.contains("hybrid") && err.contains("far_field"), "{err}");
+    // The far field beside the particles may not have its own free
+    // surface yet: the error names the part, the field and what is allowed.
+    assert!(
+        err.contains("free_surface") && err.contains("far_field") && err.contains("Wall and Junction"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

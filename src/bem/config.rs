@@ -46,6 +46,11 @@ pub struct FarFieldConfig {
     /// the fit is determined (part ends; the 6-term quadratic in 3D).
     #[serde(default = "default_fit_radius")]
     pub fit_radius: f64,
+    /// Hybrid cases (with fluid blocks): how the particle pressure on the
+    /// `Junction` parts becomes their φ (`coupling::JunctionConfig`; every
+    /// field has a default). Ignored by a pure-BEM tank.
+    #[serde(default)]
+    pub junction: crate::coupling::JunctionConfig,
 }
 
 fn yes() -> bool {

@@ -40,7 +40,11 @@ where
             tangential,
         })
     }
+}
 
+// The per-step operations need no kernel, so no dimension bound: the
+// step loop (`sim`) calls them without one.
+impl<const D: usize> FarField<D> {
     /// Unknown boundary data from known data (both per panel): one mat-vec.
     pub fn solve(&self, known: &[f64], unknown: &mut [f64]) {
         self.map.apply(known, unknown);

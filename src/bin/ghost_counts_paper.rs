@@ -86,7 +86,7 @@ type CaseCounts = (usize, f64, Vec<(usize, Count, Count)>);
 /// Counts one case's ghosts at every rank count of `ranks`.
 fn count_case<const D: usize>(file: &str, set: &str, ranks: &[usize]) -> Result<CaseCounts>
 where
-    Dim<D>: Dimension + Generators<D>,
+    Dim<D>: Dimension + Generators<D> + mpsbem::bem::BemDimension<D>,
 {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let path = root.join(file);

@@ -1,6 +1,7 @@
 //! Case files: the RON schema, loading with `--set` overrides, and the
 //! typed, checked `Setup<D>`.
 pub mod blocks;
+mod hybrid;
 pub mod load;
 pub mod motions;
 mod override_value;

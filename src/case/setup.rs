@@ -73,6 +73,8 @@ pub struct Setup<const D: usize> {
     pub fluid_height: f64,
     /// Prescribed motions of moving walls (empty: all fixed).
     pub motion: Vec<crate::boundary::motion::RigidMotion<D>>,
+    /// The BEM far field below the particles, in a hybrid case.
+    pub junction: Option<crate::coupling::Junction<D>>,
 }
 
 /// Wrong input, with the path of the offending field.
@@ -257,7 +259,7 @@ pub(super) fn face_of<const D: usize>(f: BoxFace, path: &str) -> Result<Face> {
 
 impl<const D: usize> Setup<D>
 where
-    Dim<D>: Dimension + Generators<D>,
+    Dim<D>: Dimension + Generators<D> + crate::bem::BemDimension<D>,
 {
     /// Checks a parsed case and builds particles, markers and parameters;
     /// mesh files are found relative to the current directory.
@@ -422,11 +424,28 @@ where
         let positions = fluid.positions;
         let velocities = fluid.velocities;
         let Walls {
-            markers,
-            names: wall_names,
+            mut markers,
+            names: mut wall_names,
             ..
         } = walls;
-        let fluid_height = zmax - zmin;
+        let junction = match &case.far_field {
+            None => None,
+            Some(ff) => Some(super::hybrid::build_junction::<D>(
+                ff,
+                &mut markers,
+                &mut wall_names,
+                &gravity,
+                density,
+                l0,
+                zmax,
+            )?),
+        };
+        // A hybrid's water reaches down through the far field: its depth
+        // sets the time-step speed scale, as in a particle-only tank.
+        let fluid_height = match &junction {
+            Some(j) => j.still_level() - j.lowest(),
+            None => zmax - zmin,
+        };
         let mut particles = Particles::at_rest(positions);
         particles.velocity = velocities;
 
@@ -626,6 +645,7 @@ where
             sort_interval: m.sort_interval,
             fluid_height,
             motion,
+            junction,
         })
     }
 }

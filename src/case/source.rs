@@ -39,7 +39,7 @@ impl Source<'_> {
     /// Builds the setup, turning field errors into `file:line:col: path: message`.
     pub fn setup<const D: usize>(&self, c: &Case) -> anyhow::Result<Setup<D>>
     where
-        Dim<D>: Dimension + Generators<D>,
+        Dim<D>: Dimension + Generators<D> + crate::bem::BemDimension<D>,
     {
         // Mesh files are named relative to the case file.
         let dir = self.file.parent().unwrap_or(std::path::Path::new(""));

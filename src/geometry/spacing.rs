@@ -65,7 +65,9 @@ pub fn part_spacing<const D: usize>(markers: &WallMarkers<D>, part: u16, hole: f
             out.max = nearest;
             out.worst = Some((index[i], nearest));
         }
-        if nearest > hole {
+        // Round-off margin: markers exactly one spacing apart (junction
+        // markers on panels of the spacing's length) are not a hole.
+        if nearest > hole * (1.0 + 1e-9) {
             out.holes += 1;
         }
     }

@@ -179,6 +179,12 @@ impl<const D: usize> State<D> {
         self.marker_grid.rebuild(&self.markers.position);
     }
 
+    /// Re-bins the wall markers after their positions were changed from
+    /// outside (the hybrid's junction markers).
+    pub fn markers_moved(&mut self) {
+        self.marker_grid.rebuild(&self.markers.position);
+    }
+
     pub fn neighborhood(&self) -> crate::mps::neighborhood::Neighborhood<'_, D> {
         crate::mps::neighborhood::Neighborhood {
             grid: &self.grid,

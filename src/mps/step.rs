@@ -90,6 +90,8 @@ pub enum StepFailure {
     SolverFailed { iterations: usize, residual: f64 },
     #[error("pressure matrix: {0}")]
     Matrix(String),
+    #[error("MPS–BEM junction: {0}")]
+    Junction(String),
     #[error("the step failed on another rank (that rank reports the particle)")]
     OtherRank,
 }

@@ -214,7 +214,7 @@ fn run_dim<const D: usize>(
     bar: ProgressBar,
 ) -> Result<Row>
 where
-    Dim<D>: Dimension + Generators<D>,
+    Dim<D>: Dimension + Generators<D> + crate::bem::BemDimension<D>,
 {
     let setup = src.setup::<D>(case)?;
     let reference = Reference::new(&setup);

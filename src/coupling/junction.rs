@@ -1,0 +1,276 @@
+//! The junction boundary between the particle band and the BEM far field.
+//!
+//! On the BEM side the junction is a fixed Dirichlet part of the far field:
+//! its map is inverted once, and each step is a mat-vec over the junction
+//! rows and columns (walls carry zero data). On the particle side each
+//! junction node is one wall marker that moves with the far field's
+//! velocity there, so the band's lower boundary follows the flow and no
+//! particle crosses it.
+//!
+//! One step of length Δt, symplectic Euler like the particle step itself:
+//!
+//! 1. `φⁿ⁺¹ = φⁿ + Δt ∂φ/∂tⁿ` on the junction (`∂φ/∂tⁿ` from the last pressure);
+//! 2. marker velocity `uⁿ⁺¹ = ∇φⁿ⁺¹` and acceleration `∇(∂φ/∂tⁿ)` (two
+//!    mat-vecs: the map is linear, so the acceleration is the map of
+//!    `∂φ/∂t`), marker position `Xⁿ⁺¹ = Xⁿ + Δt uⁿ⁺¹`;
+//! 3. the particle step, whose mirrors take the markers' velocity (the
+//!    kinematic condition) and, with hydrostatic mirrors, their
+//!    acceleration (`∂P/∂n = ρ (g − a)·n`);
+//! 4. the junction pressure `Pⁿ⁺¹` at each marker, averaged from the
+//!    particles within the sampling radius and carried to the marker along
+//!    `∇P = ρ (g − a)`, optionally smoothed along the junction, gives
+//!    `∂φ/∂tⁿ⁺¹ = −P/ρ − g z` at the marker's own height (the Lagrangian
+//!    form of the linear dynamic condition: the marker has moved with the
+//!    fluid, so its hydrostatic part is that of where it is).
+//!
+//! The fluid starts at rest with φ = 0 and `∂φ/∂t` = 0: the first step's
+//! junction acceleration is zero, an O(Δt) start-up error in velocity.
+
+use crate::bem::config::{BoundaryKind, FarFieldConfig};
+use crate::bem::map::SubMap;
+use crate::bem::{BemDimension, Boundary, FarField};
+use crate::boundary::WallMarkers;
+use crate::dim::{Dim, Vector};
+use crate::neighbors::CellGrid;
+use anyhow::{bail, Result};
+
+/// The fluid constants the junction conditions need.
+#[derive(Debug, Clone, Copy)]
+pub struct JunctionFluid {
+    pub density: f64,
+    /// |g|; gravity must point down the last axis.
+    pub gravity: f64,
+    /// Particle spacing l0 [m].
+    pub spacing: f64,
+    /// Still free-surface height [m] (`JunctionConfig::still_level` resolved).
+    pub still_level: f64,
+}
+
+pub struct Junction<const D: usize> {
+    field: FarField<D>,
+    /// BEM node index of each junction node, ascending.
+    nodes: Vec<usize>,
+    /// Junction node k is wall marker `first_marker + k`.
+    first_marker: usize,
+    /// φ and ∂φ/∂t per BEM node (zero off the junction).
+    phi: Vec<f64>,
+    phi_t: Vec<f64>,
+    /// Junction rows × junction columns of the once-inverted map.
+    map: SubMap,
+    flux: Vec<f64>,
+    fluid: JunctionFluid,
+    /// Absolute sampling radius [m].
+    radius: f64,
+    /// Under-relaxation of ∂φ/∂t (`JunctionConfig::relaxation`).
+    relaxation: f64,
+    smoothing: super::smoothing::JunctionSmoothing,
+    /// Junction pressure per node after the last step, as passed on
+    /// (smoothed when smoothing is on).
+    pub pressure: Vec<f64>,
+}
+
+impl<const D: usize> Junction<D>
+where
+    Dim<D>: BemDimension<D>,
+{
+    /// Builds the far field of `cfg` (its map inverted here, once) and
+    /// appends one marker per junction node to `markers` as wall part
+    /// `part`, with the node's normal (out of the BEM fluid, i.e. into the
+    /// particle band) and weight as its area.
+    pub fn new(
+        cfg: &FarFieldConfig,
+        markers: &mut WallMarkers<D>,
+        part: u16,
+        fluid: JunctionFluid,
+    ) -> Result<Self> {
+        for p in &cfg.parts {
+            if !matches!(p.bc, BoundaryKind::Wall | BoundaryKind::Junction) {
+                bail!(
+                    "part `{}` has bc: {:?}; the far field of a hybrid case has Wall and Junction parts only \
+                     (a BEM free surface or paddle beside the particles is not coupled yet)",
+                    p.name,
+                    p.bc
+                );
+            }
+        }
+        let jc = &cfg.junction;
+        if !(jc.sampling_radius.is_finite() && jc.sampling_radius >= 1.0) {
+            bail!(
+                "junction.sampling_radius = {} must be at least 1 spacing (default 3.1)",
+                jc.sampling_radius
+            );
+        }
+        if !(jc.relaxation > 0.0 && jc.relaxation <= 1.0) {
+            bail!(
+                "junction.relaxation = {} must be in (0, 1] (default 0.5; 1 is no relaxation)",
+                jc.relaxation
+            );
+        }
+        if !(jc.smoothing_weight > 0.0 && jc.smoothing_weight <= 1.0) {
+            bail!(
+                "junction.smoothing_weight = {} must be in (0, 1] (default 0.5)",
+                jc.smoothing_weight
+            );
+        }
+        let boundary = Boundary::<D>::from_config(cfg)?;
+        let nodes = boundary.nodes_of(BoundaryKind::Junction);
+        if nodes.is_empty() {
+            bail!("a hybrid case needs a far_field part with bc: Junction, the boundary the particles sit on");
+        }
+        let first_marker = markers.len();
+        for &i in &nodes {
+            let n = &boundary.nodes[i];
+            markers.push(n.position, n.normal, n.weight, part);
+        }
+        markers.enable_motion();
+        let smoothing = super::smoothing::JunctionSmoothing::new(&boundary, &nodes, jc);
+        let field = FarField::new(boundary, cfg.memory_limit_gib, cfg.fit_radius)?;
+        let map = field.map.restrict(&nodes, &nodes);
+        let n = field.boundary.len();
+        Ok(Junction {
+            pressure: vec![0.0; nodes.len()],
+            radius: jc.sampling_radius * fluid.spacing,
+            relaxation: jc.relaxation,
+            field,
+            nodes,
+            first_marker,
+            phi: vec![0.0; n],
+            phi_t: vec![0.0; n],
+            map,
+            flux: vec![0.0; n],
+            fluid,
+            smoothing,
+        })
+    }
+}
+
+// The per-step half of the junction: no dimension bound (see `FarField`).
+impl<const D: usize> Junction<D> {
+    /// Number of junction nodes (= junction markers).
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// The still free-surface height the dynamic condition refers to.
+    pub fn still_level(&self) -> f64 {
+        self.fluid.still_level
+    }
+
+    /// Height of the far field's lowest node (its bottom).
+    pub fn lowest(&self) -> f64 {
+        self.field
+            .boundary
+            .nodes
+            .iter()
+            .map(|n| n.position[D - 1])
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Wall-marker indices of the junction.
+    pub fn markers(&self) -> std::ops::Range<usize> {
+        self.first_marker..self.first_marker + self.nodes.len()
+    }
+
+    /// Bytes of the once-inverted map and its junction block.
+    pub fn map_bytes(&self) -> u64 {
+        self.field.map.bytes() + self.map.bytes()
+    }
+
+    /// φ on the junction nodes (in node order).
+    pub fn phi(&self) -> Vec<f64> {
+        self.nodes.iter().map(|&i| self.phi[i]).collect()
+    }
+
+    /// Steps 1–2 of the module doc: advances φ by Δt and places the
+    /// junction markers at the step's end, with their velocity and
+    /// acceleration.
+    pub fn advance_markers(&mut self, markers: &mut WallMarkers<D>, dt: f64) {
+        for &i in &self.nodes {
+            self.phi[i] += dt * self.phi_t[i];
+        }
+        let phi = std::mem::take(&mut self.phi);
+        let u = self.gradient(&phi);
+        self.phi = phi;
+        let phi_t = std::mem::take(&mut self.phi_t);
+        let a = self.gradient(&phi_t);
+        self.phi_t = phi_t;
+        for (k, (u, a)) in u.into_iter().zip(a).enumerate() {
+            let m = self.first_marker + k;
+            markers.position[m] += u * dt;
+            markers.velocity[m] = u;
+            markers.acceleration[m] = a;
+        }
+    }
+
+    /// ∇ of a potential given on the junction (zero flux on the walls), at
+    /// each junction node in node order: the map gives ∂/∂n, the
+    /// tangential fit the rest.
+    fn gradient(&mut self, data: &[f64]) -> Vec<Vector<D>> {
+        self.map.apply(data, &mut self.flux);
+        let by_node = self.field.dirichlet_velocity(data, &self.flux);
+        let mut out = vec![Vector::<D>::zeros(); self.nodes.len()];
+        for (i, v) in by_node {
+            if let Ok(k) = self.nodes.binary_search(&i) {
+                out[k] = v;
+            }
+        }
+        out
+    }
+
+    /// Step 4 of the module doc: the junction pressure from the particles
+    /// (`grid` built over their current positions), then `∂φ/∂t` for the next step.
+    /// Fails when a junction marker has no particle within the sampling
+    /// radius on its fluid side (the band has come off the junction).
+    pub fn take_pressure(
+        &mut self,
+        pressure: &[f64],
+        grid: &CellGrid<D>,
+        markers: &WallMarkers<D>,
+    ) -> Result<(), String> {
+        let f = self.fluid;
+        let mut g = Vector::<D>::zeros();
+        g[D - 1] = -f.gravity;
+        let r = self.radius;
+        for k in 0..self.nodes.len() {
+            let m = self.first_marker + k;
+            let (x, n, a) = (
+                markers.position[m],
+                markers.normal[m],
+                markers.acceleration[m],
+            );
+            // ∇P = ρ (g − a): the linear momentum balance, which carries
+            // each particle's pressure to the marker.
+            let grad = (g - a) * f.density;
+            let (mut sum, mut weight) = (0.0, 0.0);
+            grid.for_each_within(&x, r, |j, d, d2| {
+                if d.dot(&n) <= 0.0 {
+                    return;
+                }
+                let s = 1.0 - d2.sqrt() / r;
+                let w = s * s;
+                sum += w * (pressure[j] - d.dot(&grad));
+                weight += w;
+            });
+            if weight <= 0.0 {
+                return Err(format!(
+                    "junction marker at {:?} has no fluid particle within {:.3} m on its fluid side: \
+                     the particle band has come off the junction (thicken the band or lower the junction)",
+                    x.as_slice(),
+                    r
+                ));
+            }
+            self.pressure[k] = sum / weight;
+        }
+        self.smoothing.apply(&mut self.pressure);
+        for (k, &i) in self.nodes.iter().enumerate() {
+            let z = markers.position[self.first_marker + k][D - 1] - f.still_level;
+            let target = -self.pressure[k] / f.density - f.gravity * z;
+            self.phi_t[i] += self.relaxation * (target - self.phi_t[i]);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,117 @@
+//! The MPS–BEM hybrid (`coupling`): particles in the upper half of the
+//! standing-wave tank, the linear far field below, joined at the junction
+//! (`cases2d/hybrid_standing_wave.ron`, L/l0 = 50 here for speed).
+
+mod common;
+
+use mpsbem::sim::Simulation;
+use mpsbem::study::fit::fit_damped;
+
+const CASE: &str = "cases2d/hybrid_standing_wave.ron";
+
+fn hybrid(sets: &[&str]) -> Simulation<2> {
+    let mut all = vec!["spacing=0.02", "far_field.panel_size=0.02"];
+    all.extend_from_slice(sets);
+    common::sim2(CASE, &all)
+}
+
+/// Still water: the band's pressure at the junction is hydrostatic, so the
+/// far field gets `∂φ/∂t` = const and stays at rest: the junction markers
+/// do not move and the water stays still.
+#[test]
+fn hybrid_still_water_stays_still() {
+    let mut sim = hybrid(&["fluid_blocks.0.surface=None", "time.end=2.0"]);
+    let top = sim
+        .state
+        .particles
+        .position
+        .iter()
+        .map(|x| x[1])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let (mut marker_speed, mut particle_speed): (f64, f64) = (0.0, 0.0);
+    let (mut p_sum, mut p_n) = (0.0, 0);
+    while sim.time < 2.0 - 1e-12 {
+        sim.step().expect("step");
+        let j = sim.junction.as_ref().expect("hybrid case has a junction");
+        let m = &sim.state.markers;
+        for k in j.markers() {
+            marker_speed = marker_speed.max(m.velocity[k].norm());
+        }
+        if sim.time > 1.0 {
+            for u in &sim.state.particles.velocity {
+                particle_speed = particle_speed.max(u.norm());
+            }
+            p_sum += j.pressure.iter().sum::<f64>() / j.len() as f64;
+            p_n += 1;
+        }
+    }
+    // sqrt(g H) of the whole 0.5 m depth.
+    let scale = (9.81f64 * 0.5).sqrt();
+    let p_mean = p_sum / p_n as f64;
+    // P = 0 sits on the top particles' centres (README, still-water
+    // options), here 0.48 m: 12 rows of 0.02 m fill the 0.25 m band.
+    let p_expected = 1000.0 * 9.81 * (top - 0.25);
+    println!(
+        "largest junction speed {:.2e} sqrt(gH), particle speed over 1-2 s {:.2e} sqrt(gH), \
+         junction pressure {p_mean:.1} Pa against {p_expected:.1} ({:+.2} %)",
+        marker_speed / scale,
+        particle_speed / scale,
+        100.0 * (p_mean / p_expected - 1.0)
+    );
+    assert!(
+        marker_speed < 0.01 * scale,
+        "junction moved at {marker_speed:.3e} m/s"
+    );
+    assert!(
+        particle_speed < 0.01 * scale,
+        "still water moved at {particle_speed:.3e} m/s"
+    );
+    // The still-water options' hydrostatic mean error in the box tank is
+    // −2.4 % (tests/hydrostatic.rs); the junction reads the same pressure.
+    assert!(
+        (p_mean / p_expected - 1.0).abs() < 0.03,
+        "junction pressure {p_mean:.1} Pa, hydrostatic {p_expected:.1} Pa"
+    );
+}
+
+/// The standing wave through the junction: period within 1 % of linear
+/// theory for the whole depth (T = 1.1818 s, h = 0.5 m, of which the
+/// particles hold 0.25 m) and amplitude kept within 1 % per period.
+#[test]
+fn hybrid_standing_wave_has_the_linear_period() {
+    let end = 3.6;
+    let mut sim = hybrid(&["time.end=3.6"]);
+    let probes = sim.probes.len();
+    assert!(probes >= 2, "left and right wall gauges");
+    let (mut t, mut s) = (Vec::new(), Vec::new());
+    while sim.time < end - 1e-12 {
+        sim.step().expect("step");
+        if sim.time >= 0.2 && sim.steps.is_multiple_of(8) {
+            let v = sim.probe_values();
+            t.push(sim.time);
+            s.push(0.5 * (v[0] - v[1]));
+        }
+    }
+    let fit = fit_damped(&t, &s, 1.1818).expect("fit");
+    let period_error = fit.period() / 1.1818 - 1.0;
+    println!(
+        "hybrid L/l0 = 50: period {:.4} s ({:+.2} %), decay {:.2} ± {:.2} % per period, amplitude {:.2} mm",
+        fit.period(),
+        100.0 * period_error,
+        100.0 * fit.decay_per_period(),
+        100.0 * fit.decay_per_period_se(),
+        1000.0 * fit.amplitude
+    );
+    assert!(period_error.abs() < 0.01, "period error {period_error:+.4}");
+    assert!(
+        fit.decay_per_period().abs() < 0.01,
+        "decay {:.4} per period",
+        fit.decay_per_period()
+    );
+    // The wave is the one set up (10 mm), not lost to spurious motion.
+    assert!(
+        (fit.amplitude - 0.01).abs() < 0.002,
+        "amplitude {}",
+        fit.amplitude
+    );
+}
