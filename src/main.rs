@@ -522,6 +522,19 @@ where
         total / n.max(1) as f64,
         total / 1e6
     )?;
+    if let Some(j) = &s.junction {
+        let (nodes, t) = (j.far_field_nodes(), j.build_times());
+        writeln!(
+            r,
+            "  far field (hybrid)  {nodes} BEM nodes, {} on the junction; once-inverted map's junction block {:.1} MB, \
+             built in {:.2} s (assembly {:.2} s, inversion {:.2} s); then 2 mat-vecs per step",
+            j.len(),
+            j.map_bytes() as f64 / 1e6,
+            t.assemble_s + t.factor_s + t.solve_s,
+            t.assemble_s,
+            t.factor_s + t.solve_s
+        )?;
+    }
     writeln!(
         r,
         "  probes              {}",

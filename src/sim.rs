@@ -46,6 +46,9 @@ pub struct Simulation<const D: usize> {
     pub last: StepStats,
     /// The BEM far field below the particles (hybrid cases).
     pub junction: Option<crate::coupling::Junction<D>>,
+    /// Wall seconds spent in the junction's two half-steps (far-field
+    /// mat-vecs, marker motion, pressure sampling), summed over the run.
+    pub junction_seconds: f64,
 }
 
 /// Why a run stopped early.
@@ -76,6 +79,7 @@ impl<const D: usize> Simulation<D> {
         state.set_motion(setup.motion);
         Simulation {
             junction: setup.junction,
+            junction_seconds: 0.0,
             state,
             solver: PressureSolver::new(setup.solver.clone()),
             params: setup.params,
@@ -160,8 +164,10 @@ impl<const D: usize> Simulation<D> {
         self.state.begin_step();
         self.state.move_walls(self.time + dt);
         if let Some(j) = self.junction.as_mut() {
+            let started = Instant::now();
             j.advance_markers(&mut self.state.markers, dt);
             self.state.markers_moved();
+            self.junction_seconds += started.elapsed().as_secs_f64();
         }
         let stats = advance_with(
             &mut self.state,
@@ -172,9 +178,18 @@ impl<const D: usize> Simulation<D> {
             ex,
         )?;
         if let Some(j) = self.junction.as_mut() {
+            let started = Instant::now();
             let s = &self.state;
-            j.take_pressure(&s.particles.pressure, &s.grid, &s.markers)
-                .map_err(StepFailure::Junction)?;
+            let owned = ex.owned(s.particles.len());
+            j.take_pressure(
+                &s.particles.pressure,
+                &s.grid,
+                &s.markers,
+                owned,
+                self.comm.as_ref(),
+            )
+            .map_err(StepFailure::Junction)?;
+            self.junction_seconds += started.elapsed().as_secs_f64();
         }
         self.time += dt;
         self.steps += 1;
@@ -395,6 +410,19 @@ impl<const D: usize> Simulation<D> {
         s.insert_extra("wall_corrections", self.wall_corrections);
         s.insert_extra("amg_builds", self.solver.hierarchy_builds);
         s.insert_extra("wall_markers", self.state.markers.len() as u64);
+        if let Some(j) = &self.junction {
+            // The far field's cost next to the particles': its share of
+            // the run, and the once-inverted map it holds.
+            s.insert_extra(
+                "junction",
+                serde_json::json!({
+                    "nodes": j.len(),
+                    "seconds": self.junction_seconds,
+                    "share_of_run": self.junction_seconds / wall_seconds.max(1e-12),
+                    "map_bytes": j.map_bytes(),
+                }),
+            );
+        }
         s
     }
 }

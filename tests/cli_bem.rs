@@ -88,7 +88,9 @@ fn hybrid_with_a_bem_free_surface_is_refused_clearly() {
     // The far field beside the particles may not have its own free
     // surface yet: the error names the part, the field and what is allowed.
     assert!(
-        err.contains("free_surface") && err.contains("far_field") && err.contains("Wall and Junction"),
+        err.contains("free_surface")
+            && err.contains("far_field")
+            && err.contains("Wall and Junction"),
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);

@@ -74,34 +74,47 @@ fn hybrid_still_water_stays_still() {
     );
 }
 
-/// The standing wave through the junction: period within 1 % of linear
-/// theory for the whole depth (T = 1.1818 s, h = 0.5 m, of which the
-/// particles hold 0.25 m) and amplitude kept within 1 % per period.
-#[test]
-fn hybrid_standing_wave_has_the_linear_period() {
-    let end = 3.6;
-    let mut sim = hybrid(&["time.end=3.6"]);
-    let probes = sim.probes.len();
-    assert!(probes >= 2, "left and right wall gauges");
+/// Runs `sim` to `end` and fits the damped oscillation of the
+/// antisymmetric wall signal `(η_left − η_right)/2` over 0.2 s to the end;
+/// `left`/`right` are the probe columns averaged on each side.
+fn fitted_wave<const D: usize>(
+    sim: &mut Simulation<D>,
+    end: f64,
+    left: std::ops::Range<usize>,
+    right: std::ops::Range<usize>,
+    label: &str,
+) -> mpsbem::study::fit::DampedFit {
     let (mut t, mut s) = (Vec::new(), Vec::new());
+    let mean =
+        |v: &[f64], r: &std::ops::Range<usize>| v[r.clone()].iter().sum::<f64>() / r.len() as f64;
     while sim.time < end - 1e-12 {
         sim.step().expect("step");
         if sim.time >= 0.2 && sim.steps.is_multiple_of(8) {
             let v = sim.probe_values();
             t.push(sim.time);
-            s.push(0.5 * (v[0] - v[1]));
+            s.push(0.5 * (mean(&v, &left) - mean(&v, &right)));
         }
     }
     let fit = fit_damped(&t, &s, 1.1818).expect("fit");
-    let period_error = fit.period() / 1.1818 - 1.0;
     println!(
-        "hybrid L/l0 = 50: period {:.4} s ({:+.2} %), decay {:.2} ± {:.2} % per period, amplitude {:.2} mm",
+        "{label}: period {:.4} s ({:+.2} % from linear theory), decay {:.2} ± {:.2} % per period, amplitude {:.2} mm",
         fit.period(),
-        100.0 * period_error,
+        100.0 * (fit.period() / 1.1818 - 1.0),
         100.0 * fit.decay_per_period(),
         100.0 * fit.decay_per_period_se(),
         1000.0 * fit.amplitude
     );
+    fit
+}
+
+/// The standing wave through the junction: period within 1 % of linear
+/// theory for the whole depth (T = 1.1818 s, h = 0.5 m, of which the
+/// particles hold 0.25 m) and amplitude kept within 1 % per period.
+#[test]
+fn hybrid_standing_wave_has_the_linear_period() {
+    let mut sim = hybrid(&["time.end=3.6"]);
+    let fit = fitted_wave(&mut sim, 3.6, 0..1, 1..2, "hybrid 2D, L/l0 = 50");
+    let period_error = fit.period() / 1.1818 - 1.0;
     assert!(period_error.abs() < 0.01, "period error {period_error:+.4}");
     assert!(
         fit.decay_per_period().abs() < 0.01,
@@ -114,4 +127,26 @@ fn hybrid_standing_wave_has_the_linear_period() {
         "amplitude {}",
         fit.amplitude
     );
+}
+
+/// The same code in 3D: the slab of `cases3d/hybrid_standing_wave.ron`
+/// (L/l0 = 50, 4 spacings wide, the far field a box of triangles) against
+/// the 2D hybrid at the same spacing, over the same 3 s: period and decay
+/// per period within 1 % (absolute) of 2D, the check that 2D studies of
+/// the hybrid transfer.
+#[test]
+fn hybrid_3d_slab_matches_2d() {
+    let mut s2 = hybrid(&["time.end=3.0"]);
+    let f2 = fitted_wave(&mut s2, 3.0, 0..1, 1..2, "hybrid 2D, L/l0 = 50");
+    let mut s3 = common::sim3("cases3d/hybrid_standing_wave.ron", &["time.end=3.0"]);
+    let f3 = fitted_wave(&mut s3, 3.0, 0..4, 4..8, "hybrid 3D slab, L/l0 = 50");
+    let dp = f3.period() / f2.period() - 1.0;
+    let dd = f3.decay_per_period() - f2.decay_per_period();
+    println!(
+        "3D − 2D: period {:+.2} %, decay {:+.2} % per period",
+        100.0 * dp,
+        100.0 * dd
+    );
+    assert!(dp.abs() < 0.01, "period differs by {dp:+.4}");
+    assert!(dd.abs() < 0.01, "decay differs by {dd:+.4}");
 }

@@ -590,3 +590,56 @@ fn failing_ranked_run_keeps_the_last_good_frame() {
         assert!(summary.contains("left the domain"), "{summary}");
     }
 }
+
+/// The MPS–BEM hybrid on two and three ranks: each rank sums the junction
+/// pressure over its owned particles and the sums are reduced, so every
+/// rank advances the same far field. Particle fields within the module's
+/// bound of the serial run after 150 steps (PPE to 1e-10), and the
+/// junction's φ within the same bound of its own scale (its largest value).
+#[test]
+fn hybrid_on_two_and_three_ranks_matches_serial() {
+    const CASE: &str = "cases2d/hybrid_standing_wave.ron";
+    const SETS: &[&str] = &[
+        "spacing=0.02",
+        "far_field.panel_size=0.02",
+        "solver.rel_tol=1e-10",
+        "solver.max_iter=2000",
+    ];
+    let steps = 150;
+    let mut sim = common::sim2(CASE, SETS);
+    let reference = serial(&mut sim, steps);
+    let phi_ref = sim.junction.as_ref().expect("hybrid").phi();
+    let phi_scale = phi_ref.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(
+        phi_scale > 0.0,
+        "the far field never moved: the test shows nothing"
+    );
+    let h: f64 = 0.5;
+    let scales = (0.02, (9.81 * h).sqrt(), 1000.0 * 9.81 * h);
+    for ranks in [2, 3] {
+        let out = ThreadComm::run_owned(ranks, |c| {
+            let s = common::setup2(CASE, SETS);
+            let mut sim = RankedSimulation::new(s, Box::new(c), DecompositionKind::Slabs, None)
+                .expect("ranked setup");
+            for _ in 0..steps {
+                sim.step().expect("step");
+            }
+            let phi = sim.sim.junction.as_ref().expect("hybrid").phi();
+            (sim.gather(), phi)
+        });
+        let (root, phi) = out.into_iter().next().expect("rank 0");
+        let f = fields(&root.expect("rank 0 gathers"));
+        let label = format!("hybrid, {ranks} ranks, {steps} steps");
+        within_bound(ranks, scaled_differences(&label, &reference, &f, scales));
+        let dphi = phi
+            .iter()
+            .zip(&phi_ref)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            / phi_scale;
+        println!("{label}: junction |dphi| {dphi:.2e} of its largest value");
+        assert!(
+            dphi < BOUND,
+            "{ranks} ranks: junction phi differs by {dphi:.2e}"
+        );
+    }
+}

@@ -177,6 +177,16 @@ impl BoundaryMap {
         Ok((Self { n, m: b }, times))
     }
 
+    /// A map of no unknowns: what a far field keeps once its user has
+    /// copied out the only block it needs (`restrict`), so the full N²
+    /// matrix is not held for the whole run.
+    pub fn empty() -> Self {
+        BoundaryMap {
+            n: 0,
+            m: Vec::new(),
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.n
     }

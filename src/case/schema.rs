@@ -48,8 +48,10 @@ pub struct Case {
     #[serde(default)]
     pub output: OutputSpec,
     /// BEM far field (linear potential flow). With no fluid blocks the case
-    /// is a pure-BEM wave tank; particles and far field together (the
-    /// hybrid) are not coupled yet.
+    /// is a pure-BEM wave tank; with fluid blocks it is the MPS–BEM hybrid:
+    /// the far field (Wall and Junction parts) lies below the particles,
+    /// its Junction part is their lower boundary (`coupling`), tuned by
+    /// `far_field.junction: (...)`. 2D and 3D, on one or several ranks.
     #[serde(default)]
     pub far_field: Option<crate::bem::FarFieldConfig>,
     /// Domain box; a particle leaving it stops the run. Default: the

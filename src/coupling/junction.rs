@@ -32,6 +32,7 @@ use crate::bem::{BemDimension, Boundary, FarField};
 use crate::boundary::WallMarkers;
 use crate::dim::{Dim, Vector};
 use crate::neighbors::CellGrid;
+use crate::parallel::Comm;
 use anyhow::{bail, Result};
 
 /// The fluid constants the junction conditions need.
@@ -124,8 +125,11 @@ where
         }
         markers.enable_motion();
         let smoothing = super::smoothing::JunctionSmoothing::new(&boundary, &nodes, jc);
-        let field = FarField::new(boundary, cfg.memory_limit_gib, cfg.fit_radius)?;
+        let mut field = FarField::new(boundary, cfg.memory_limit_gib, cfg.fit_radius)?;
+        // Walls carry zero data and only junction fluxes are read: the
+        // junction block is all the run needs; the full map is dropped.
         let map = field.map.restrict(&nodes, &nodes);
+        field.map = crate::bem::BoundaryMap::empty();
         let n = field.boundary.len();
         Ok(Junction {
             pressure: vec![0.0; nodes.len()],
@@ -175,9 +179,20 @@ impl<const D: usize> Junction<D> {
         self.first_marker..self.first_marker + self.nodes.len()
     }
 
-    /// Bytes of the once-inverted map and its junction block.
+    /// Number of far-field nodes (unknowns of the BEM).
+    pub fn far_field_nodes(&self) -> usize {
+        self.field.boundary.len()
+    }
+
+    /// How long the map took to build (assembly, factorisation, inverse).
+    pub fn build_times(&self) -> crate::bem::BuildTimes {
+        self.field.build_times
+    }
+
+    /// Bytes of the junction block of the once-inverted map, the part
+    /// the run keeps.
     pub fn map_bytes(&self) -> u64 {
-        self.field.map.bytes() + self.map.bytes()
+        self.map.bytes()
     }
 
     /// φ on the junction nodes (in node order).
@@ -222,22 +237,31 @@ impl<const D: usize> Junction<D> {
     }
 
     /// Step 4 of the module doc: the junction pressure from the particles
-    /// (`grid` built over their current positions), then `∂φ/∂t` for the next step.
-    /// Fails when a junction marker has no particle within the sampling
-    /// radius on its fluid side (the band has come off the junction).
+    /// (`grid` built over their current positions), then `∂φ/∂t` for the
+    /// next step. Collective on several ranks: each sums over its first
+    /// `owned` particles (ghosts would count twice), the sums are added
+    /// over `comm`, and every rank, holding every marker, takes the same
+    /// step. Fails when a junction marker has no particle within the
+    /// sampling radius on its fluid side (the band has come off the
+    /// junction).
     pub fn take_pressure(
         &mut self,
         pressure: &[f64],
         grid: &CellGrid<D>,
         markers: &WallMarkers<D>,
+        owned: usize,
+        comm: &dyn Comm,
     ) -> Result<(), String> {
         let f = self.fluid;
         let mut g = Vector::<D>::zeros();
         g[D - 1] = -f.gravity;
         let r = self.radius;
-        for k in 0..self.nodes.len() {
+        let n = self.nodes.len();
+        // Weighted sums then weights, one slot per node: one reduction.
+        let mut sums = vec![0.0; 2 * n];
+        for k in 0..n {
             let m = self.first_marker + k;
-            let (x, n, a) = (
+            let (x, normal, a) = (
                 markers.position[m],
                 markers.normal[m],
                 markers.acceleration[m],
@@ -247,7 +271,7 @@ impl<const D: usize> Junction<D> {
             let grad = (g - a) * f.density;
             let (mut sum, mut weight) = (0.0, 0.0);
             grid.for_each_within(&x, r, |j, d, d2| {
-                if d.dot(&n) <= 0.0 {
+                if j >= owned || d.dot(&normal) <= 0.0 {
                     return;
                 }
                 let s = 1.0 - d2.sqrt() / r;
@@ -255,7 +279,14 @@ impl<const D: usize> Junction<D> {
                 sum += w * (pressure[j] - d.dot(&grad));
                 weight += w;
             });
+            sums[k] = sum;
+            sums[n + k] = weight;
+        }
+        comm.sum_f64_slice(&mut sums);
+        for k in 0..n {
+            let weight = sums[n + k];
             if weight <= 0.0 {
+                let x = markers.position[self.first_marker + k];
                 return Err(format!(
                     "junction marker at {:?} has no fluid particle within {:.3} m on its fluid side: \
                      the particle band has come off the junction (thicken the band or lower the junction)",
@@ -263,7 +294,7 @@ impl<const D: usize> Junction<D> {
                     r
                 ));
             }
-            self.pressure[k] = sum / weight;
+            self.pressure[k] = sums[k] / weight;
         }
         self.smoothing.apply(&mut self.pressure);
         for (k, &i) in self.nodes.iter().enumerate() {

@@ -44,11 +44,6 @@ impl<const D: usize> RankedSimulation<D> {
                 "solver.solver = Direct has no distributed version: use Bicgstab on several ranks"
             );
         }
-        if comm.size() > 1 && setup.junction.is_some() {
-            bail!(
-                "the MPS–BEM hybrid runs on one rank only so far (the junction pressure is not yet reduced over ranks): run it without mpirun or with -n 1"
-            );
-        }
         let mut ex = DomainExchange::split(
             comm.as_ref(),
             &mut setup.particles,
