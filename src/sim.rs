@@ -350,6 +350,9 @@ impl<const D: usize> Simulation<D> {
             if let Err(failure) = self.step() {
                 self.state.particles = backup;
                 let written = match writer.frame(backup_time, &self.state) {
+                    Ok(file) if file.is_empty() => format!(
+                        "; the last good state (t = {backup_time:.6} s) was not written: frames are off (output.vtk: false)"
+                    ),
                     Ok(file) => {
                         format!("; last good state (t = {backup_time:.6} s) written to {file}")
                     }

@@ -95,3 +95,50 @@ fn hybrid_with_a_bem_free_surface_is_refused_clearly() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The hybrid through the command line: `check` reports the far field
+/// (node count, the kept junction block, build time), and a junction
+/// setting out of range is refused naming the field and the range.
+#[test]
+fn hybrid_check_reports_the_far_field_and_refuses_bad_junction_settings() {
+    let case = repo("cases2d/hybrid_standing_wave.ron");
+    let out = bin().arg("check").arg(&case).output().expect("runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("far field (hybrid)") && text.contains("100 on the junction"),
+        "{text}"
+    );
+    for (set, needle) in [
+        ("far_field.junction.relaxation=1.5", "(0, 1]"),
+        ("far_field.junction.smoothing_weight=0.0", "(0, 1]"),
+        (
+            "far_field.junction.sampling_radius=0.5",
+            "at least 1 spacing",
+        ),
+    ] {
+        let out = bin()
+            .arg("check")
+            .arg(&case)
+            .args(["--set", set])
+            .output()
+            .expect("runs");
+        let err = String::from_utf8_lossy(&out.stderr);
+        let field = set
+            .split('=')
+            .next()
+            .unwrap_or_default()
+            .rsplit('.')
+            .next()
+            .unwrap_or_default();
+        assert!(!out.status.success(), "{set} accepted");
+        assert!(
+            err.contains("far_field") && err.contains(field) && err.contains(needle),
+            "{set}: {err}"
+        );
+    }
+}

@@ -14,9 +14,15 @@ pub struct JunctionConfig {
     #[serde(default)]
     pub still_level: Option<f64>,
     /// Passes of a neighbour mean over the junction pressure before it
-    /// becomes `∂φ/∂t` (default 0: none). This is the smoothing whose
-    /// damping of waves the report shows (its Fig. 7).
-    #[serde(default)]
+    /// becomes `∂φ/∂t` (default 2). This is the smoothing whose damping of
+    /// waves the report shows (its Fig. 7); here it does not damp (a
+    /// symmetric filter scales each junction mode's pressure by a real
+    /// factor, 0.9995 for the standing wave's mode at two passes), but it
+    /// removes panel-scale modes of the exchange: without it the 3D
+    /// triangle-centroid junction blows up within 50 steps and the 2D
+    /// L/l0 = 200 band comes off the junction at 5.6 s
+    /// (papers/smoothing_damping/, "The hybrid").
+    #[serde(default = "default_passes")]
     pub smoothing_passes: u32,
     /// Weight of the neighbour mean per pass, in (0, 1] (default 0.5).
     #[serde(default = "default_weight")]
@@ -38,6 +44,10 @@ pub struct JunctionConfig {
     pub sampling_radius: f64,
 }
 
+fn default_passes() -> u32 {
+    2
+}
+
 fn default_weight() -> f64 {
     0.5
 }
@@ -54,7 +64,7 @@ impl Default for JunctionConfig {
     fn default() -> Self {
         JunctionConfig {
             still_level: None,
-            smoothing_passes: 0,
+            smoothing_passes: default_passes(),
             smoothing_weight: default_weight(),
             relaxation: default_relaxation(),
             sampling_radius: default_radius(),
