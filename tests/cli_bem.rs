@@ -14,16 +14,21 @@ fn repo(p: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p)
 }
 
-#[test]
-fn bem_tank_check_and_run() {
-    let case = repo("cases2d/bem_standing_wave.ron");
-    let out = bin().arg("check").arg(&case).output().expect("runs");
-    let text = String::from_utf8_lossy(&out.stdout);
+/// `mpsbem check CASE`, which must succeed; its standard output.
+fn check_ok(case: &std::path::Path) -> String {
+    let out = bin().arg("check").arg(case).output().expect("runs");
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn bem_tank_check_and_run() {
+    let case = repo("cases2d/bem_standing_wave.ron");
+    let text = check_ok(&case);
     assert!(text.contains("panels") && text.contains("MB"), "{text}");
 
     let dir = std::env::temp_dir().join(format!("mpsbem_cli_bem_{}", std::process::id()));
@@ -102,13 +107,7 @@ fn hybrid_with_a_bem_free_surface_is_refused_clearly() {
 #[test]
 fn hybrid_check_reports_the_far_field_and_refuses_bad_junction_settings() {
     let case = repo("cases2d/hybrid_standing_wave.ron");
-    let out = bin().arg("check").arg(&case).output().expect("runs");
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let text = check_ok(&case);
     assert!(
         text.contains("far field (hybrid)") && text.contains("100 on the junction"),
         "{text}"

@@ -70,13 +70,7 @@ fn figures(s: &Setup<2>) -> FillFigures {
 fn deep_flags(s: Setup<2>) -> usize {
     let l0 = s.params.spacing;
     let mut sim = Simulation::new(s);
-    let top = sim
-        .state
-        .particles
-        .position
-        .iter()
-        .map(|x| x[1])
-        .fold(f64::MIN, f64::max);
+    let top = common::fluid_top(&sim.state.particles);
     sim.step().expect("step");
     let p = &sim.state.particles;
     p.position

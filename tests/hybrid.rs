@@ -21,13 +21,7 @@ fn hybrid(sets: &[&str]) -> Simulation<2> {
 #[test]
 fn hybrid_still_water_stays_still() {
     let mut sim = hybrid(&["fluid_blocks.0.surface=None", "time.end=2.0"]);
-    let top = sim
-        .state
-        .particles
-        .position
-        .iter()
-        .map(|x| x[1])
-        .fold(f64::NEG_INFINITY, f64::max);
+    let top = common::fluid_top(&sim.state.particles);
     let (mut marker_speed, mut particle_speed): (f64, f64) = (0.0, 0.0);
     let (mut p_sum, mut p_n) = (0.0, 0);
     while sim.time < 2.0 - 1e-12 {

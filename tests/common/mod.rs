@@ -56,3 +56,11 @@ pub fn sim2(path: &str, sets: &[&str]) -> Simulation<2> {
 pub fn sim3(path: &str, sets: &[&str]) -> Simulation<3> {
     Simulation::new(setup3(path, sets))
 }
+
+/// Height of the highest particle centre (the last coordinate).
+pub fn fluid_top<const D: usize>(p: &mpsbem::particles::Particles<D>) -> f64 {
+    p.position
+        .iter()
+        .map(|x| x[D - 1])
+        .fold(f64::NEG_INFINITY, f64::max)
+}
