@@ -70,19 +70,23 @@ fn hybrid_still_water_stays_still() {
 
 /// Runs `sim` to `end` and fits the damped oscillation of the
 /// antisymmetric wall signal `(η_left − η_right)/2` over 0.2 s to the end;
-/// `left`/`right` are the probe columns averaged on each side.
+/// `left`/`right` are the probe columns averaged on each side. `on_step`
+/// sees the simulation after every step.
 fn fitted_wave<const D: usize>(
     sim: &mut Simulation<D>,
     end: f64,
     left: std::ops::Range<usize>,
     right: std::ops::Range<usize>,
     label: &str,
+    mut on_step: impl FnMut(&Simulation<D>),
 ) -> mpsbem::study::fit::DampedFit {
     let (mut t, mut s) = (Vec::new(), Vec::new());
     let mean =
         |v: &[f64], r: &std::ops::Range<usize>| v[r.clone()].iter().sum::<f64>() / r.len() as f64;
     while sim.time < end - 1e-12 {
-        sim.step().expect("step");
+        sim.step()
+            .unwrap_or_else(|e| panic!("{label}: step failed at t = {:.3} s: {e}", sim.time));
+        on_step(sim);
         if sim.time >= 0.2 && sim.steps.is_multiple_of(8) {
             let v = sim.probe_values();
             t.push(sim.time);
@@ -107,7 +111,7 @@ fn fitted_wave<const D: usize>(
 #[test]
 fn hybrid_standing_wave_has_the_linear_period() {
     let mut sim = hybrid(&["time.end=3.6"]);
-    let fit = fitted_wave(&mut sim, 3.6, 0..1, 1..2, "hybrid 2D, L/l0 = 50");
+    let fit = fitted_wave(&mut sim, 3.6, 0..1, 1..2, "hybrid 2D, L/l0 = 50", |_| {});
     let period_error = fit.period() / 1.1818 - 1.0;
     assert!(period_error.abs() < 0.01, "period error {period_error:+.4}");
     assert!(
@@ -131,9 +135,16 @@ fn hybrid_standing_wave_has_the_linear_period() {
 #[test]
 fn hybrid_3d_slab_matches_2d() {
     let mut s2 = hybrid(&["time.end=3.0"]);
-    let f2 = fitted_wave(&mut s2, 3.0, 0..1, 1..2, "hybrid 2D, L/l0 = 50");
+    let f2 = fitted_wave(&mut s2, 3.0, 0..1, 1..2, "hybrid 2D, L/l0 = 50", |_| {});
     let mut s3 = common::sim3("cases3d/hybrid_standing_wave.ron", &["time.end=3.0"]);
-    let f3 = fitted_wave(&mut s3, 3.0, 0..4, 4..8, "hybrid 3D slab, L/l0 = 50");
+    let f3 = fitted_wave(
+        &mut s3,
+        3.0,
+        0..4,
+        4..8,
+        "hybrid 3D slab, L/l0 = 50",
+        |_| {},
+    );
     let dp = f3.period() / f2.period() - 1.0;
     let dd = f3.decay_per_period() - f2.decay_per_period();
     println!(
@@ -143,4 +154,52 @@ fn hybrid_3d_slab_matches_2d() {
     );
     assert!(dp.abs() < 0.01, "period differs by {dp:+.4}");
     assert!(dd.abs() < 0.01, "decay differs by {dd:+.4}");
+}
+
+/// Over 17 periods (20 s) the junction keeps its shape: its cos(2πx/L)
+/// component, which second-order theory puts at 0.01 mm here (the 2ω part
+/// of the standing wave, decayed to the junction's depth), stays under
+/// 1 mm (a tenth of the wave) and the run is not lost. Before the junction
+/// smoothed `∂φ/∂t` rather than the pressure, a panel-scale junction
+/// shape grew until the band came off the junction at 13.4 s; without the
+/// Bernoulli condition's kinetic term the mean of `|u|²/2` drove this
+/// component to 15 mm by 14 s (papers/smoothing_damping/, "The hybrid's
+/// long-run failure").
+#[test]
+fn hybrid_junction_keeps_its_shape_over_seventeen_periods() {
+    let mut sim = hybrid(&["time.end=20.0"]);
+    let markers = sim.junction.as_ref().expect("junction").markers();
+    let start: Vec<_> = markers
+        .clone()
+        .map(|m| sim.state.markers.position[m])
+        .collect();
+    let mut worst: f64 = 0.0;
+    let fit = fitted_wave(&mut sim, 20.0, 0..1, 1..2, "hybrid 2D over 20 s", |sim| {
+        let n = start.len() as f64;
+        let mode2: f64 = markers
+            .clone()
+            .zip(&start)
+            .map(|(m, x0)| {
+                let dz = sim.state.markers.position[m][1] - x0[1];
+                dz * (2.0 * std::f64::consts::PI * x0[0]).cos()
+            })
+            .sum::<f64>()
+            * 2.0
+            / n;
+        worst = worst.max(mode2.abs());
+    });
+    println!(
+        "largest cos(2πx) component of the junction's displacement: {:.3} mm",
+        1000.0 * worst
+    );
+    assert!(
+        worst < 1e-3,
+        "junction mode 2 reached {:.3} mm",
+        1000.0 * worst
+    );
+    assert!(
+        fit.decay_per_period().abs() < 0.01,
+        "decay {:.4} per period",
+        fit.decay_per_period()
+    );
 }

@@ -18,10 +18,11 @@
 //!    acceleration (`∂P/∂n = ρ (g − a)·n`);
 //! 4. the junction pressure `Pⁿ⁺¹` at each marker, averaged from the
 //!    particles within the sampling radius and carried to the marker along
-//!    `∇P = ρ (g − a)`, optionally smoothed along the junction, gives
-//!    `∂φ/∂tⁿ⁺¹ = −P/ρ − g z` at the marker's own height (the Lagrangian
-//!    form of the linear dynamic condition: the marker has moved with the
-//!    fluid, so its hydrostatic part is that of where it is).
+//!    `∇P = ρ (g − a)`, gives `∂φ/∂t = −P/ρ − g z` at the marker's own
+//!    height (the Lagrangian form of the linear dynamic condition: the
+//!    marker has moved with the fluid, so its hydrostatic part is that of
+//!    where it is); that is optionally smoothed along the junction and,
+//!    under-relaxed in time, becomes `∂φ/∂tⁿ⁺¹`.
 //!
 //! The fluid starts at rest with φ = 0 and `∂φ/∂t` = 0: the first step's
 //! junction acceleration is zero, an O(Δt) start-up error in velocity.
@@ -65,9 +66,11 @@ pub struct Junction<const D: usize> {
     /// Under-relaxation of ∂φ/∂t (`JunctionConfig::relaxation`).
     relaxation: f64,
     smoothing: super::smoothing::JunctionSmoothing,
-    /// Junction pressure per node after the last step, as passed on
-    /// (smoothed when smoothing is on).
+    /// Junction pressure per node after the last step, as sampled from
+    /// the particles and smoothed along the junction.
     pub pressure: Vec<f64>,
+    /// `−P/ρ` per junction node, smoothed and under-relaxed in time.
+    relaxed: Vec<f64>,
 }
 
 impl<const D: usize> Junction<D>
@@ -133,6 +136,7 @@ where
         let n = field.boundary.len();
         Ok(Junction {
             pressure: vec![0.0; nodes.len()],
+            relaxed: vec![0.0; nodes.len()],
             radius: jc.sampling_radius * fluid.spacing,
             relaxation: jc.relaxation,
             field,
@@ -296,12 +300,150 @@ impl<const D: usize> Junction<D> {
             }
             self.pressure[k] = sums[k] / weight;
         }
+        // Only the pressure term is smoothed and lagged; the marker's own
+        // height and speed enter at once. The relaxation is there for the
+        // exchange's added-mass loop, which runs through P alone; lagging
+        // the `g z` term as well turned the smoothing's panel-scale
+        // stiffness (below) into growth: the band came off the junction at
+        // 13.4 s (papers/smoothing_damping/, "The hybrid's long-run
+        // failure"). Smoothing P but not `g z` leaves a junction bump ζ the
+        // restoring `−(1 − S) g ζ` of its panel-scale part, which the 3D
+        // junction needs (smoothing the whole of ∂φ/∂t lost it at 2 s).
         self.smoothing.apply(&mut self.pressure);
         for (k, &i) in self.nodes.iter().enumerate() {
-            let z = markers.position[self.first_marker + k][D - 1] - f.still_level;
-            let target = -self.pressure[k] / f.density - f.gravity * z;
-            self.phi_t[i] += self.relaxation * (target - self.phi_t[i]);
+            let m = self.first_marker + k;
+            let q = &mut self.relaxed[k];
+            *q += self.relaxation * (-self.pressure[k] / f.density - *q);
+            let z = markers.position[m][D - 1] - f.still_level;
+            // Lagrangian Bernoulli: the marker moves with the fluid, so
+            // Dφ/Dt = −P/ρ − g z + |u|²/2. Without the kinetic term its
+            // mean, cos(2kx)-shaped under a standing wave, drove the
+            // junction off its shape by 15 mm in 14 s.
+            self.phi_t[i] = *q - f.gravity * z + 0.5 * markers.velocity[m].norm_squared();
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parallel::SerialComm;
+
+    const RHO: f64 = 1000.0;
+    const G: f64 = 9.81;
+    const TOP: f64 = 0.5;
+
+    /// The 2D hybrid tank's far field: a 1 × 0.25 m box, its top the
+    /// junction, panels of 0.02 m.
+    fn far_field() -> FarFieldConfig {
+        ron::from_str(
+            r#"(
+                panel_size: 0.02,
+                parts: [(name: "junction", bc: Junction), (name: "walls", bc: Wall)],
+                shapes: [Box(lo: [0.0, 0.0], hi: [1.0, 0.25], part: "walls",
+                             faces: [(face: "top", part: "junction")])],
+            )"#,
+        )
+        .expect("far-field RON")
+    }
+
+    /// Still water over a junction whose markers have been displaced by
+    /// `bump(x)`: a lattice of particles above it, hydrostatic pressure.
+    /// Returns (x, ζ, ∂φ/∂t) per junction node once the relaxation has
+    /// converged.
+    fn exchange_over_bump(bump: impl Fn(f64) -> f64, passes: u32) -> Vec<(f64, f64, f64)> {
+        let mut cfg = far_field();
+        cfg.junction.smoothing_passes = passes;
+        let mut markers = WallMarkers::<2>::default();
+        let fluid = JunctionFluid {
+            density: RHO,
+            gravity: G,
+            spacing: 0.02,
+            still_level: TOP,
+        };
+        let mut j = Junction::new(&cfg, &mut markers, 0, fluid).expect("junction");
+        for m in j.markers() {
+            let x = markers.position[m][0];
+            markers.position[m][1] += bump(x);
+        }
+        let (mut pos, mut p) = (Vec::new(), Vec::new());
+        for i in 0..50 {
+            for r in 0..12 {
+                let x = 0.01 + 0.02 * i as f64;
+                let y = 0.25 + 0.01 + 0.02 * r as f64 + bump(x);
+                pos.push(Vector::<2>::new(x, y));
+                p.push(RHO * G * (TOP - y));
+            }
+        }
+        let mut grid = CellGrid::new(
+            Vector::<2>::new(-0.1, 0.1),
+            Vector::<2>::new(1.1, 0.6),
+            0.062,
+        );
+        grid.rebuild(&pos);
+        // ω = 0.5 halves the gap each time: 60 exchanges converge.
+        for _ in 0..60 {
+            j.take_pressure(&p, &grid, &markers, pos.len(), &SerialComm)
+                .expect("exchange");
+        }
+        j.markers()
+            .zip(&j.nodes)
+            .map(|(m, &i)| {
+                let x = markers.position[m][0];
+                (x, bump(x), j.phi_t[i])
+            })
+            .collect()
+    }
+
+    /// Moving the junction markers in water at rest is a relabelling: the
+    /// pressure follows the marker down the hydrostatic gradient and the
+    /// `g z` term takes it back, so without smoothing `∂φ/∂t` stays
+    /// uniform and the far field at rest. Smoothing acts on P alone, which
+    /// leaves a displaced junction the restoring `−(1 − S) g ζ`: the whole
+    /// of a panel-scale zigzag, which S removes, and almost nothing of a
+    /// long bump, which S keeps (3 % at λ = 25 panels, two passes).
+    #[test]
+    fn a_displaced_junction_in_still_water_is_restored_at_the_panel_scale_only() {
+        let zigzag = |x: f64| {
+            0.002
+                * if ((x / 0.02) as usize).is_multiple_of(2) {
+                    1.0
+                } else {
+                    -1.0
+                }
+        };
+        let long = |x: f64| 0.002 * (std::f64::consts::PI * 4.0 * x).cos();
+        // ∂φ/∂t's deviation from its mean, over g ζ, at each node away
+        // from the junction's ends (where the smoothing has one side).
+        let restoring = |bump: &dyn Fn(f64) -> f64, passes| {
+            let nodes = exchange_over_bump(bump, passes);
+            let mean = nodes.iter().map(|n| n.2).sum::<f64>() / nodes.len() as f64;
+            nodes
+                .iter()
+                .filter(|n| n.0 > 0.1 && n.0 < 0.9 && n.1.abs() > 1e-3)
+                .map(|n| -(n.2 - mean) / (G * n.1))
+                .collect::<Vec<f64>>()
+        };
+        for (name, bump) in [("zigzag", &zigzag as &dyn Fn(f64) -> f64), ("long", &long)] {
+            let r = restoring(bump, 0);
+            let worst = r.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            assert!(
+                worst < 1e-7,
+                "{name}, no smoothing: restoring {worst:.3e} of g ζ"
+            );
+        }
+        let r = restoring(&zigzag, 2);
+        assert!(
+            r.iter().all(|&v| (v - 1.0).abs() < 1e-6),
+            "zigzag, two passes: restoring {:?} of g ζ, expected 1",
+            &r[..4]
+        );
+        let r = restoring(&long, 2);
+        assert!(
+            r.iter().all(|&v| v > 0.0 && v < 0.05),
+            "long bump, two passes: restoring {:?} of g ζ, expected 0.03",
+            &r[..4]
+        );
     }
 }
