@@ -14,7 +14,8 @@ pub struct JunctionConfig {
     #[serde(default)]
     pub still_level: Option<f64>,
     /// Passes of a neighbour mean over the junction pressure before it
-    /// becomes `∂φ/∂t` (default 2). This is the smoothing whose damping of
+    /// enters `∂φ/∂t` (default 2; the marker's `g z` term is not smoothed,
+    /// which leaves panel-scale junction shapes a restoring force). This is the smoothing whose damping of
     /// waves the report shows (its Fig. 7); here it does not damp (a
     /// symmetric filter scales each junction mode's pressure by a real
     /// factor, 0.9995 for the standing wave's mode at two passes), but it
@@ -27,8 +28,10 @@ pub struct JunctionConfig {
     /// Weight of the neighbour mean per pass, in (0, 1] (default 0.5).
     #[serde(default = "default_weight")]
     pub smoothing_weight: f64,
-    /// Under-relaxation ω of `∂φ/∂t` in time: each step takes
-    /// `(1 − ω)` of the last value and `ω` of the new pressure's. The
+    /// Under-relaxation ω of the pressure term `−P/ρ` of `∂φ/∂t` in time:
+    /// each step takes `(1 − ω)` of the last value and `ω` of the new
+    /// pressure's (the `g z` and `|u|²/2` terms are not lagged: lagging
+    /// `g z` too lost the band at 13.4 s). The
     /// explicit exchange maps a junction acceleration A to
     /// `−tanh(k d_below) tanh(k d_above) A` one step later for a junction
     /// mode of wavenumber k: neutral for short modes, unstable once the

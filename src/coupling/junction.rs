@@ -18,11 +18,11 @@
 //!    acceleration (`∂P/∂n = ρ (g − a)·n`);
 //! 4. the junction pressure `Pⁿ⁺¹` at each marker, averaged from the
 //!    particles within the sampling radius and carried to the marker along
-//!    `∇P = ρ (g − a)`, gives `∂φ/∂t = −P/ρ − g z` at the marker's own
-//!    height (the Lagrangian form of the linear dynamic condition: the
-//!    marker has moved with the fluid, so its hydrostatic part is that of
-//!    where it is); that is optionally smoothed along the junction and,
-//!    under-relaxed in time, becomes `∂φ/∂tⁿ⁺¹`.
+//!    `∇P = ρ (g − a)` and optionally smoothed along the junction, gives
+//!    `∂φ/∂tⁿ⁺¹ = R[−P/ρ] − g z + |u|²/2` at the marker's own height and
+//!    speed. R is the under-relaxation in time. This is the Lagrangian form
+//!    of the dynamic condition: the marker has moved with the fluid, so its
+//!    hydrostatic part is that of where it is.
 //!
 //! The fluid starts at rest with φ = 0 and `∂φ/∂t` = 0: the first step's
 //! junction acceleration is zero, an O(Δt) start-up error in velocity.
