@@ -15,10 +15,10 @@ pub struct JunctionConfig {
     pub still_level: Option<f64>,
     /// Passes of a neighbour mean over the junction pressure before it
     /// enters `∂φ/∂t` (default 2; the marker's `g z` term is not smoothed,
-    /// which leaves panel-scale junction shapes a restoring force). This is the smoothing whose damping of
-    /// waves the report shows (its Fig. 7); here it does not damp (a
-    /// symmetric filter scales each junction mode's pressure by a real
-    /// factor, 0.9995 for the standing wave's mode at two passes), but it
+    /// which leaves panel-scale junction shapes a restoring force). This is
+    /// the smoothing whose damping of waves the report shows (its Fig. 7);
+    /// here it does not damp (a symmetric filter scales each junction
+    /// mode's pressure by a real factor, 0.9995 for the standing wave's mode at two passes), but it
     /// removes panel-scale modes of the exchange: without it the 3D
     /// triangle-centroid junction blows up within 50 steps and the 2D
     /// L/l0 = 200 band comes off the junction at 5.6 s
@@ -31,10 +31,9 @@ pub struct JunctionConfig {
     /// Under-relaxation ω of the pressure term `−P/ρ` of `∂φ/∂t` in time:
     /// each step takes `(1 − ω)` of the last value and `ω` of the new
     /// pressure's (the `g z` and `|u|²/2` terms are not lagged: lagging
-    /// `g z` too lost the band at 13.4 s). The
-    /// explicit exchange maps a junction acceleration A to
-    /// `−tanh(k d_below) tanh(k d_above) A` one step later for a junction
-    /// mode of wavenumber k: neutral for short modes, unstable once the
+    /// `g z` too lost the band at 13.4 s). The explicit exchange maps a
+    /// junction acceleration A to `−tanh(k d_below) tanh(k d_above) A` one
+    /// step later for a junction mode of wavenumber k: neutral for short modes, unstable once the
     /// discrete operators push the product past 1. Relaxed, the factor is
     /// `1 − ω (1 + that product)`: at ω = 0.5 short modes die in one step.
     /// Default 0.5; 1 is the plain exchange.

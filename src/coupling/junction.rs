@@ -63,7 +63,8 @@ pub struct Junction<const D: usize> {
     fluid: JunctionFluid,
     /// Absolute sampling radius [m].
     radius: f64,
-    /// Under-relaxation of ∂φ/∂t (`JunctionConfig::relaxation`).
+    /// Under-relaxation of the pressure term of ∂φ/∂t
+    /// (`JunctionConfig::relaxation`).
     relaxation: f64,
     smoothing: super::smoothing::JunctionSmoothing,
     /// Junction pressure per node after the last step, as sampled from
