@@ -354,6 +354,27 @@ fn other_setup_errors_are_located() {
     );
 }
 
+/// The surface row's shift is a part of the shifting: asked for alone it
+/// is refused with what to set, and its coefficient is bounded like the
+/// bulk one's.
+#[test]
+fn surface_shifting_needs_the_shifting() {
+    set_fails(
+        "surface_shift_alone",
+        &["mps.surface_shifting=10.0"],
+        &["mps.surface_shifting", "mps.shifting"],
+    );
+    set_fails(
+        "surface_shift_large",
+        &["mps.shifting=10.0", "mps.surface_shifting=50.0"],
+        &["mps.surface_shifting", "50", "(0, 10]"],
+    );
+    set_ok(
+        "surface_shift_ok",
+        &["mps.shifting=10.0", "mps.surface_shifting=10.0"],
+    );
+}
+
 #[test]
 fn missing_case_file() {
     let dir = TmpDir::new("missing");

@@ -562,6 +562,15 @@ pub struct MpsSpec {
     /// 1 % of sqrt(gH) for 10 s and the standing wave's decay at 0.18 % per
     /// period.
     pub shifting: Option<f64>,
+    /// Tangential shifting of the free-surface particles, coefficient `A_s`
+    /// (needs `shifting`): each flagged particle moves along the surface by
+    /// `−A_s l0 |u − ū| Δt (I − n̂n̂) ∇C_s`, where `C_s` sums only the
+    /// other surface particles (`mps::shifting`). Default none (off: the
+    /// surface row is not shifted at all). Without it the surface row of
+    /// the standing wave pairs up and churns the water from about 10 s at
+    /// L/l0 = 100; with `Some(10.0)` it stays at the wave's own orbital
+    /// speed for 20 s (`papers/smoothing_damping/`).
+    pub surface_shifting: Option<f64>,
     /// Spatial smoothing of the PPE pressure before the pressure gradient
     /// (the source report's smoothing, which damps waves: see
     /// `mps::smoothing`), e.g. `pressure_smoothing: (passes: 1, weight:
@@ -591,6 +600,7 @@ impl Default for MpsSpec {
             compressibility: 1e-8,
             wall_pressure: crate::mps::params::WallPressure::Mirror,
             shifting: None,
+            surface_shifting: None,
             pressure_smoothing: None,
         }
     }

@@ -374,6 +374,20 @@ where
                 );
             }
         }
+        if let Some(a) = m.surface_shifting {
+            if !(a.is_finite() && a > 0.0 && a <= 10.0) {
+                return field_err(
+                    "mps.surface_shifting",
+                    format!("{a} must be in (0, 10]: the free-surface particles' tangential shifting coefficient, or None to switch it off"),
+                );
+            }
+            if m.shifting.is_none() {
+                return field_err(
+                    "mps.surface_shifting",
+                    "needs the bulk shifting on: set mps.shifting too (e.g. Some(10.0)), or remove surface_shifting".to_string(),
+                );
+            }
+        }
         if let Some(s) = &m.pressure_smoothing {
             if !(s.weight.is_finite() && s.weight > 0.0 && s.weight <= 1.0) {
                 return field_err(
@@ -622,7 +636,7 @@ where
                 compressibility: m.compressibility,
                 shifting: m
                     .shifting
-                    .map(|a| crate::mps::shifting::Shifting::new::<D>(a, l0)),
+                    .map(|a| crate::mps::shifting::Shifting::new::<D>(a, m.surface_shifting, l0)),
                 pressure_smoothing: m.pressure_smoothing.as_ref().map(|s| {
                     crate::mps::smoothing::PressureSmoothing {
                         passes: s.passes,

@@ -26,20 +26,37 @@
 //! void to be filled. Near the free surface the concentration gradient
 //! points into the fluid and a shift along it would push particles out
 //! through the surface, so there (surface particles, and any particle
-//! whose support is truncated, `C < 0.98`) particles are not shifted.
-//! Lind et al. (2012, §3.2) keep the part tangential to the surface
-//! instead; that needs a surface normal other than `∇C` (the tangential
-//! part of `∇C` along itself is zero), and with one (the sum of unit
-//! vectors to the neighbours) the tangential part of `∇C` is dominated by
-//! the small angle between the two estimates times `|∇C| ~ 1/l0` at a cut
-//! support: at A = 10 it churned the standing wave at 0.2–0.7 sqrt(gh)
-//! within 2 s (L/l0 = 50), against 0.06 without. The shift is scaled by the particle's speed
-//! relative to its neighbours, so water at rest or in rigid motion is left
-//! exactly where it is, and capped at
-//! 0.1 l0 per step so that a splash with few neighbours is not thrown.
+//! whose support is truncated, `C < 0.98`) particles are not shifted
+//! along `∇C`.
+//!
+//! The surface row itself is then regulated by nothing: its particles all
+//! carry `P = 0`, so no pressure difference spaces them along the surface,
+//! and in the standing wave they pair up (gaps alternating 0.6 and
+//! 1.5 l0) and churn the water from about 10 s at L/l0 = 100. Lind et al.
+//! (2012, §3.2) keep the part of the shift tangential to the surface.
+//! Projecting the full `∇C` does not work: its normal part, `~ 1/l0` at a
+//! cut support, leaks into the tangent through any error of the normal
+//! estimate (with the sum of unit vectors to the neighbours as normal it
+//! churned the wave at 0.2–0.7 sqrt(gh) within 2 s at L/l0 = 50). The
+//! optional surface shift (`surface_coefficient`) therefore takes the
+//! gradient of a concentration `C_s` that sums only the other surface
+//! particles (and their images), normalised by the sum over one lattice
+//! row (plane in 3D): along a flat surface row `∇C_s` is tangential
+//! already and measures exactly the uneven spacing, so the projection on
+//! the plane normal to `n̂ = ∇C/|∇C|` removes only the small part from
+//! the row's own curvature:
+//!
+//! `δr_i = −A_s l0 |u_i − ū_i| Δt (I − n̂n̂) ∇C_s,i`.
+//!
+//! The shift is scaled by the particle's speed relative to its neighbours,
+//! so water at rest or in rigid motion is left exactly where it is, and
+//! capped at 0.1 l0 per step so that a splash with few neighbours is not
+//! thrown.
 
 use super::neighborhood::Neighborhood;
 use crate::dim::Vector;
+
+type Matrix<const D: usize> = nalgebra::SMatrix<f64, D, D>;
 use crate::kernel::for_each_lattice_offset;
 
 /// Wendland C2 shape `(1 − q)⁴ (1 + 4q)`, `q = r/support`; any dimension
@@ -67,6 +84,24 @@ fn wendland_slope(r: f64, support: f64) -> f64 {
     }
 }
 
+/// What the shift of one particle needs from its neighbourhood
+/// ([`Shifting::concentration`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Concentration<const D: usize> {
+    /// `C_i`, 1 on the full lattice.
+    pub value: f64,
+    /// `∇C_i`.
+    pub gradient: Vector<D>,
+    /// `|u_i − ū_i|`.
+    pub relative_speed: f64,
+    /// `∇C_s,i` over the surface neighbours only (zero unless `i` is a
+    /// surface particle and the surface shift is on).
+    pub surface_gradient: Vector<D>,
+    /// `Σ W r_ij r_ijᵀ` over the surface neighbours: its eigenvector of
+    /// least eigenvalue is the normal of the surface row through `i`.
+    pub surface_moment: Matrix<D>,
+}
+
 /// Shifting constants for one lattice spacing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shifting {
@@ -76,33 +111,58 @@ pub struct Shifting {
     pub support: f64,
     /// `Σ W` over the full lattice of the case's dimension.
     pub lattice_sum: f64,
+    /// The coefficient `A_s` of the free-surface particles' tangential
+    /// shift; `None`: they are not shifted.
+    pub surface_coefficient: Option<f64>,
+    /// `Σ W` over one lattice row (plane in 3D) through a particle: the
+    /// normalisation of `C_s`.
+    pub row_sum: f64,
 }
 
 impl Shifting {
-    pub fn new<const D: usize>(coefficient: f64, l0: f64) -> Self {
+    pub fn new<const D: usize>(
+        coefficient: f64,
+        surface_coefficient: Option<f64>,
+        l0: f64,
+    ) -> Self {
         let support = 2.0 * l0;
         let mut sum = 0.0;
-        for_each_lattice_offset::<D>(2, |o| sum += wendland((o * l0).norm(), support));
+        let mut row = 0.0;
+        for_each_lattice_offset::<D>(2, |o| {
+            let w = wendland((o * l0).norm(), support);
+            sum += w;
+            if o[D - 1] == 0.0 {
+                row += w;
+            }
+        });
         Shifting {
             coefficient,
             support,
             lattice_sum: sum,
+            surface_coefficient,
+            row_sum: row,
         }
     }
 
-    /// `(C_i, ∇C_i, |u_i − ū_i|)` over real and mirror neighbours at the
-    /// walked positions; `ū_i` is the `W`-weighted mean velocity of the
-    /// neighbours (images with their mirrored velocity).
+    /// `(C_i, ∇C_i, |u_i − ū_i|, ∇C_s,i)` over real and mirror neighbours
+    /// at the walked positions; `ū_i` is the `W`-weighted mean velocity of
+    /// the neighbours (images with their mirrored velocity). `∇C_s,i`, the
+    /// gradient over the surface neighbours only, is summed only for a
+    /// surface particle with the surface shift on (else zero).
     #[inline]
     pub fn concentration<const D: usize>(
         &self,
         nb: &Neighborhood<D>,
         i: usize,
         velocity: &[Vector<D>],
-    ) -> (f64, Vector<D>, f64) {
+        surface: &[bool],
+    ) -> Concentration<D> {
         let frame = nb.frame(i);
         let mut c = 0.0;
         let mut g = Vector::<D>::zeros();
+        let mut gs = Vector::<D>::zeros();
+        let mut moment = Matrix::<D>::zeros();
+        let on_surface = surface[i] && self.surface_coefficient.is_some();
         let mut mean_u = Vector::<D>::zeros();
         nb.visit(
             i,
@@ -113,7 +173,12 @@ impl Shifting {
                 let w = wendland(r, self.support);
                 c += w;
                 // ∂W(|x_i − x_j|)/∂x_i = W'(r) (x_i − x_j)/r = −W'(r) rel/r.
-                g -= q.rel * (wendland_slope(r, self.support) / r);
+                let dg = q.rel * (wendland_slope(r, self.support) / r);
+                g -= dg;
+                if on_surface && surface[q.j] {
+                    gs -= dg;
+                    moment += q.rel * q.rel.transpose() * w;
+                }
                 let uj = q.velocity(frame, velocity);
                 mean_u += uj * w;
             },
@@ -123,24 +188,39 @@ impl Shifting {
         } else {
             0.0
         };
-        (c / self.lattice_sum, g / self.lattice_sum, relative)
+        Concentration {
+            value: c / self.lattice_sum,
+            gradient: g / self.lattice_sum,
+            relative_speed: relative,
+            surface_gradient: gs / self.row_sum,
+            surface_moment: moment,
+        }
     }
 
-    /// The shift of particle `i` given its concentration, its gradient and
-    /// the particle's speed relative to its neighbours, the time step,
-    /// spacing and free-surface flag.
+    /// The shift of particle `i` given what [`Self::concentration`]
+    /// returned, the time step, spacing and free-surface flag.
     #[inline]
     pub fn shift<const D: usize>(
         &self,
-        (c, grad_c, speed): (f64, Vector<D>, f64),
+        c: Concentration<D>,
         dt: f64,
         l0: f64,
         surface: bool,
     ) -> Vector<D> {
-        if surface || c < 0.98 {
+        let mut d = if surface {
+            match self.surface_coefficient {
+                Some(a) => {
+                    let n = row_normal(&c.surface_moment, &c.gradient);
+                    let t = c.surface_gradient - n * c.surface_gradient.dot(&n);
+                    -t * (a * l0 * c.relative_speed * dt)
+                }
+                None => return Vector::<D>::zeros(),
+            }
+        } else if c.value < 0.98 {
             return Vector::<D>::zeros();
-        }
-        let mut d = -grad_c * (self.coefficient * l0 * speed * dt);
+        } else {
+            -c.gradient * (self.coefficient * l0 * c.relative_speed * dt)
+        };
         let cap = 0.1 * l0;
         let len = d.norm();
         if len > cap {
@@ -150,9 +230,114 @@ impl Shifting {
     }
 }
 
+/// The unit normal of the surface row through a particle: the eigenvector
+/// of least eigenvalue of the surface neighbours' second moment `m`, by
+/// power iteration on `tr(m) I − m` (positive semi-definite, the same
+/// eigenvectors in reverse order) from `start` (`∇C`, near the normal
+/// already). Not `∇C` itself: a particle displaced along the row by δ
+/// tilts its own `∇C` by an angle of order δ/l0 (40° at 0.3 l0), and the
+/// projection would then turn the row-evening shift into a push through
+/// the surface. In 3D the two eigenvalues of the iteration can be as close
+/// as 2 : 1, hence the count.
+fn row_normal<const D: usize>(m: &Matrix<D>, start: &Vector<D>) -> Vector<D> {
+    let flipped = Matrix::<D>::identity() * m.trace() - m;
+    let mut n = if start.norm() > 0.0 {
+        start.normalize()
+    } else {
+        let mut e = Vector::<D>::zeros();
+        e[D - 1] = 1.0;
+        e
+    };
+    for _ in 0..40 {
+        let next = flipped * n;
+        let len = next.norm();
+        if len == 0.0 {
+            break;
+        }
+        n = next / len;
+    }
+    n
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::boundary::Frames;
+    use crate::neighbors::CellGrid;
+
+    /// The shift of particle `i` of a 2D half lattice (spacing 1, rows
+    /// y = 0, −1, …, −9, the top row flagged surface) turned by `angle`,
+    /// with particle `i` moving at unit speed and the rest at rest, after
+    /// surface particle `moved` is displaced along the row by `by`; in the
+    /// lattice's own axes (x along the row).
+    fn shift_in_half_lattice(
+        surface_coefficient: Option<f64>,
+        angle: f64,
+        (moved, by): (i32, f64),
+        i: i32,
+    ) -> Vector<2> {
+        let turn = nalgebra::Rotation2::new(angle.to_radians());
+        let index = |a: i32, b: i32| ((a + 12) * 10 + (-b)) as usize;
+        let mut pos = Vec::new();
+        let mut surface = Vec::new();
+        for a in -12..=12 {
+            for b in (-9..=0).rev() {
+                let along = if b == 0 && a == moved { by } else { 0.0 };
+                pos.push(turn * Vector::<2>::new(a as f64 + along, b as f64));
+                surface.push(b == 0);
+            }
+        }
+        let mut velocity = vec![Vector::<2>::zeros(); pos.len()];
+        velocity[index(i, 0)] = turn * Vector::<2>::new(1.0, 0.0);
+        let mut grid = CellGrid::new(
+            Vector::<2>::new(-20.0, -20.0),
+            Vector::<2>::new(20.0, 20.0),
+            2.0,
+        );
+        grid.rebuild(&pos);
+        let frames = Frames::<2>::none(pos.len());
+        let nb = Neighborhood {
+            grid: &grid,
+            pos: &pos,
+            frames: &frames,
+        };
+        let shifting = Shifting::new::<2>(10.0, surface_coefficient, 1.0);
+        let k = index(i, 0);
+        let d = shifting.shift(
+            shifting.concentration(&nb, k, &velocity, &surface),
+            1e-3,
+            1.0,
+            surface[k],
+        );
+        turn.inverse() * d
+    }
+
+    /// On a regular surface row the surface shift is zero; with one
+    /// surface particle displaced along the row by 0.3 l0 it moves back
+    /// (its own shift points against the displacement) and its neighbour
+    /// across the narrowed gap is pushed away from it: the shift evens the
+    /// row. The shift is along the row to round-off, also when the row is
+    /// tilted (20°, the lattice turned with it): the normal comes from the
+    /// surface neighbours' second moment, not from the displaced
+    /// particle's own `∇C`, which tilts by about 40° here (projecting on
+    /// the plane normal to `∇C` gave a vertical part 0.82 of the
+    /// horizontal one). Without the option surface particles are not
+    /// shifted at all.
+    #[test]
+    fn the_surface_shift_evens_the_surface_row_along_the_surface() {
+        for angle in [0.0, 20.0] {
+            let flat = shift_in_half_lattice(Some(10.0), angle, (0, 0.0), 0);
+            assert!(flat.norm() < 1e-14, "regular row at {angle}°: {flat:?}");
+            let own = shift_in_half_lattice(Some(10.0), angle, (0, 0.3), 0);
+            assert!(own[0] < -1e-3, "displaced particle moves back: {own:?}");
+            assert!(own[1].abs() < 1e-12, "along the row: {own:?}");
+            let next = shift_in_half_lattice(Some(10.0), angle, (0, 0.3), 1);
+            assert!(next[0] > 1e-3, "the neighbour moves away: {next:?}");
+            assert!(next[1].abs() < 1e-12, "along the row: {next:?}");
+            let off = shift_in_half_lattice(None, angle, (0, 0.3), 0);
+            assert_eq!(off, Vector::<2>::zeros());
+        }
+    }
 
     #[test]
     fn slope_matches_finite_difference() {

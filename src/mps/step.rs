@@ -358,7 +358,7 @@ pub fn advance_with<const D: usize>(
             let (du, shift): (Vec<Vector<D>>, Vec<Vector<D>>) =
                 owned_walk(owned, total, (zero, zero), |i| {
                     let shift = shifting.shift(
-                        shifting.concentration(&nb, i, velocity),
+                        shifting.concentration(&nb, i, velocity, surface),
                         dt,
                         params.spacing,
                         surface[i],
