@@ -371,8 +371,7 @@ pub fn fold_dirichlet(a: &CsrMatrix, surface: &[bool], values: &[f64], b: &mut [
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::boundary::Frames;
-    use crate::neighbors::CellGrid;
+    use crate::mps::neighborhood::FreeParticles;
 
     #[test]
     fn profile_ends_and_inverse() {
@@ -456,7 +455,7 @@ mod tests {
 
     /// A 2D lattice of spacing 1 turned by `angle`, cut by the plane
     /// `y < h`, and its neighbourhoods (no walls).
-    fn half_space(angle: f64, h: f64) -> (Vec<Vector<2>>, CellGrid<2>, Frames<2>) {
+    fn half_space(angle: f64, h: f64) -> FreeParticles<2> {
         let (s, c) = angle.to_radians().sin_cos();
         let mut pos = Vec::new();
         for a in -40..=40 {
@@ -468,14 +467,16 @@ mod tests {
                 }
             }
         }
-        let mut grid = CellGrid::new(
+        free_particles(pos)
+    }
+
+    fn free_particles(pos: Vec<Vector<2>>) -> FreeParticles<2> {
+        FreeParticles::new(
+            pos,
             Vector::<2>::new(-30.0, -30.0),
             Vector::<2>::new(30.0, 30.0),
             1.6,
-        );
-        grid.rebuild(&pos);
-        let frames = Frames::<2>::none(pos.len());
-        (pos, grid, frames)
+        )
     }
 
     /// On a lattice, the particles whose centres lie below the cut `y = h`
@@ -505,12 +506,8 @@ mod tests {
         };
         let lattice = KernelN0::n0(re);
         for (angle, h, own_tol, avg_tol) in [(0.0, 0.0, 0.02, 0.02), (20.0, 0.3, 0.3, 0.2)] {
-            let (pos, grid, frames) = half_space(angle, h);
-            let nb = Neighborhood {
-                grid: &grid,
-                pos: &pos,
-                frames: &frames,
-            };
+            let free = half_space(angle, h);
+            let (pos, nb) = (&free.pos, free.neighborhood());
             let up = Vector::<2>::new(0.0, 1.0);
             let mut normals = vec![None; pos.len()];
             let mut points = vec![None; pos.len()];
@@ -576,21 +573,11 @@ mod tests {
     #[test]
     fn scan_tells_a_hole_from_a_surface() {
         let re = 3.1;
-        let (mut pos, _, _) = half_space(0.0, 0.0);
+        let mut pos = half_space(0.0, 0.0).pos;
         let hole = Vector::<2>::new(0.25, -10.5);
         pos.retain(|x| (x - hole).norm() > 1e-6);
-        let mut grid = CellGrid::new(
-            Vector::<2>::new(-30.0, -30.0),
-            Vector::<2>::new(30.0, 30.0),
-            1.6,
-        );
-        grid.rebuild(&pos);
-        let frames = Frames::<2>::none(pos.len());
-        let nb = Neighborhood {
-            grid: &grid,
-            pos: &pos,
-            frames: &frames,
-        };
+        let free = free_particles(pos);
+        let (pos, nb) = (&free.pos, free.neighborhood());
         let scan = Scan {
             radius: re,
             reach: 1.0,

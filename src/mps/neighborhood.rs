@@ -102,3 +102,32 @@ impl<'a, const D: usize> Neighborhood<'a, D> {
         }
     }
 }
+
+/// Neighbourhoods of particles away from any wall, for unit tests: owns
+/// the positions, their cell grid and empty mirror frames.
+#[cfg(test)]
+pub(crate) struct FreeParticles<const D: usize> {
+    pub pos: Vec<Vector<D>>,
+    grid: CellGrid<D>,
+    frames: Frames<D>,
+}
+
+#[cfg(test)]
+impl<const D: usize> FreeParticles<D> {
+    /// `pos` must lie inside the box `lo`–`hi`; `cell` at least half the
+    /// largest radius walked.
+    pub fn new(pos: Vec<Vector<D>>, lo: Vector<D>, hi: Vector<D>, cell: f64) -> Self {
+        let mut grid = CellGrid::new(lo, hi, cell);
+        grid.rebuild(&pos);
+        let frames = Frames::<D>::none(pos.len());
+        FreeParticles { pos, grid, frames }
+    }
+
+    pub fn neighborhood(&self) -> Neighborhood<'_, D> {
+        Neighborhood {
+            grid: &self.grid,
+            pos: &self.pos,
+            frames: &self.frames,
+        }
+    }
+}

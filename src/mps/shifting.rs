@@ -262,8 +262,7 @@ fn row_normal<const D: usize>(m: &Matrix<D>, start: &Vector<D>) -> Vector<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::boundary::Frames;
-    use crate::neighbors::CellGrid;
+    use crate::mps::neighborhood::FreeParticles;
 
     /// The shift of particle `i` of a 2D half lattice (spacing 1, rows
     /// y = 0, −1, …, −9, the top row flagged surface) turned by `angle`,
@@ -289,18 +288,13 @@ mod tests {
         }
         let mut velocity = vec![Vector::<2>::zeros(); pos.len()];
         velocity[index(i, 0)] = turn * Vector::<2>::new(1.0, 0.0);
-        let mut grid = CellGrid::new(
+        let free = FreeParticles::new(
+            pos,
             Vector::<2>::new(-20.0, -20.0),
             Vector::<2>::new(20.0, 20.0),
             2.0,
         );
-        grid.rebuild(&pos);
-        let frames = Frames::<2>::none(pos.len());
-        let nb = Neighborhood {
-            grid: &grid,
-            pos: &pos,
-            frames: &frames,
-        };
+        let nb = free.neighborhood();
         let shifting = Shifting::new::<2>(10.0, surface_coefficient, 1.0);
         let k = index(i, 0);
         let d = shifting.shift(

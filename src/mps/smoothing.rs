@@ -106,8 +106,7 @@ pub fn neighbour_average<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::boundary::Frames;
-    use crate::neighbors::CellGrid;
+    use crate::mps::neighborhood::FreeParticles;
 
     /// A hydrostatic field `P = ρ g (H − y)` (plus a horizontal slope, any
     /// linear field) on a 2D square lattice: particles farther than the
@@ -132,14 +131,13 @@ mod tests {
         let field = |x: &Vector<2>| 1000.0 * 9.81 * (h - x[1]) + 250.0 * x[0];
         let mut p: Vec<f64> = pos.iter().map(field).collect();
         let surface: Vec<bool> = pos.iter().map(|x| x[1] > h - 2.0 * l0).collect();
-        let mut grid = CellGrid::new(Vector::<2>::zeros(), Vector::<2>::new(0.3, 0.3), re / 2.0);
-        grid.rebuild(&pos);
-        let frames = Frames::<2>::none(pos.len());
-        let nb = Neighborhood {
-            grid: &grid,
-            pos: &pos,
-            frames: &frames,
-        };
+        let free = FreeParticles::new(
+            pos,
+            Vector::<2>::zeros(),
+            Vector::<2>::new(0.3, 0.3),
+            re / 2.0,
+        );
+        let (pos, nb) = (&free.pos, free.neighborhood());
         // Three passes reach 3 radii in: check particles beyond that.
         let smoothing = PressureSmoothing {
             passes: 3,
