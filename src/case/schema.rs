@@ -555,7 +555,8 @@ pub struct MpsSpec {
     pub compressibility: f64,
     /// Particle shifting coefficient `A` (see `mps::shifting`): after each
     /// step particles move by `−A l0 |u| Δt ∇C` toward uniform spacing
-    /// (not at all near the free surface, at most 0.1 l0). Default none
+    /// (not at all near the free surface, unless `surface_shifting` is
+    /// set; at most 0.1 l0). Default none
     /// (off). With the `Corrected` gradient in the 2D still tank, shifting
     /// scaled by the speed relative to the neighbours with A = 5 keeps the
     /// water quiet for 8 s before disorder grows; A = 10 keeps it under

@@ -43,10 +43,18 @@
 //! particles (and their images), normalised by the sum over one lattice
 //! row (plane in 3D): along a flat surface row `∇C_s` is tangential
 //! already and measures exactly the uneven spacing, so the projection on
-//! the plane normal to `n̂ = ∇C/|∇C|` removes only the small part from
-//! the row's own curvature:
+//! the plane normal to the row, `n̂` (the least eigenvector of the surface
+//! neighbours' second moment, `row_normal`), removes only the small
+//! part from the row's own curvature:
 //!
 //! `δr_i = −A_s l0 |u_i − ū_i| Δt (I − n̂n̂) ∇C_s,i`.
+//!
+//! What this does not cure (`papers/smoothing_damping/`): a zigzag of the
+//! rows just below the surface, neighbours alternating up and down (wave
+//! vector (π, 0)/l0, displacement normal to the rows). The Hessian of
+//! `Σ W` gives it the eigenvalue 0.156 (normalised by the lattice sum)
+//! against 8.85 for the same wave vector displaced along the rows, so the
+//! bulk shift barely resists it, and no other support does better.
 //!
 //! The shift is scaled by the particle's speed relative to its neighbours,
 //! so water at rest or in rigid motion is left exactly where it is, and
@@ -55,9 +63,9 @@
 
 use super::neighborhood::Neighborhood;
 use crate::dim::Vector;
+use crate::kernel::for_each_lattice_offset;
 
 type Matrix<const D: usize> = nalgebra::SMatrix<f64, D, D>;
-use crate::kernel::for_each_lattice_offset;
 
 /// Wendland C2 shape `(1 − q)⁴ (1 + 4q)`, `q = r/support`; any dimension
 /// (the normalisation is replaced by the lattice sum).
