@@ -62,6 +62,10 @@ const VARIANTS: &[(&str, &[&str])] = &[
         &["mps.pressure_smoothing=(passes: 4, weight: 0.5)"],
     ),
     ("shifting=10", &["mps.shifting=10.0"]),
+    (
+        "+ surface_shifting=10",
+        &["mps.shifting=10.0", "mps.surface_shifting=10.0"],
+    ),
 ];
 
 struct Row {

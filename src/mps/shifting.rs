@@ -152,11 +152,11 @@ impl Shifting {
         }
     }
 
-    /// `(C_i, ∇C_i, |u_i − ū_i|, ∇C_s,i)` over real and mirror neighbours
-    /// at the walked positions; `ū_i` is the `W`-weighted mean velocity of
-    /// the neighbours (images with their mirrored velocity). `∇C_s,i`, the
-    /// gradient over the surface neighbours only, is summed only for a
-    /// surface particle with the surface shift on (else zero).
+    /// The [`Concentration`] of particle `i` over real and mirror
+    /// neighbours at the walked positions; `ū_i` is the `W`-weighted mean
+    /// velocity of the neighbours (images with their mirrored velocity).
+    /// The surface parts are summed only for a surface particle with the
+    /// surface shift on (else zero), so the bulk walk costs what it did.
     #[inline]
     pub fn concentration<const D: usize>(
         &self,
