@@ -435,6 +435,11 @@ fn set_index_out_of_range() {
         &["walls.first.max=[0.5,0.5]"],
         &["walls.first.max", "is a list"],
     );
+    set_fails(
+        "set_bracket_index",
+        &["walls[0].max=[0.5,0.5]"],
+        &["walls[0].max", "indexed with a dot", "`walls.0`"],
+    );
 }
 
 #[test]

@@ -273,6 +273,13 @@ fn step_into<'a>(
     };
     match node {
         J::Object(map) => {
+            // `walls[0]`: a list is indexed by a path segment of its own.
+            if let Some((name, rest)) = seg.split_once('[') {
+                if map.contains_key(name) {
+                    let index = rest.trim_end_matches(']');
+                    bail!("{here}: lists are indexed with a dot, not brackets: write `{name}.{index}` for `{seg}`");
+                }
+            }
             let keys: Vec<String> = map.keys().cloned().collect();
             map.get_mut(seg).ok_or_else(|| {
                 anyhow!(
