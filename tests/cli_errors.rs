@@ -355,8 +355,8 @@ fn other_setup_errors_are_located() {
 }
 
 /// The surface row's shift is a part of the shifting: asked for alone it
-/// is refused with what to set, and its coefficient is bounded like the
-/// bulk one's.
+/// is refused with what to set. Both coefficients are bounded, the surface
+/// one by 10 and the bulk one by 50, with the range in the message.
 #[test]
 fn surface_shifting_needs_the_shifting() {
     set_fails(
@@ -368,6 +368,11 @@ fn surface_shifting_needs_the_shifting() {
         "surface_shift_large",
         &["mps.shifting=10.0", "mps.surface_shifting=50.0"],
         &["mps.surface_shifting", "50", "(0, 10]"],
+    );
+    set_fails(
+        "shifting_out_of_range",
+        &["mps.shifting=60.0"],
+        &["mps.shifting", "60", "(0, 50]"],
     );
     set_ok(
         "surface_shift_ok",

@@ -561,7 +561,10 @@ pub struct MpsSpec {
     /// scaled by the speed relative to the neighbours with A = 5 keeps the
     /// water quiet for 8 s before disorder grows; A = 10 keeps it under
     /// 1 % of sqrt(gH) for 10 s and the standing wave's decay at 0.18 % per
-    /// period.
+    /// period. At most 50. Stronger shifting holds off the standing wave's
+    /// sub-surface zigzag at L/l0 = 100 (A = 15 or 20: none to 10 s,
+    /// against 0.12 l0 at 10 s with A = 10) but costs decay
+    /// (`papers/smoothing_damping/`).
     pub shifting: Option<f64>,
     /// Tangential shifting of the free-surface particles, coefficient `A_s`
     /// (needs `shifting`): each flagged particle moves along the surface by

@@ -367,10 +367,13 @@ where
             );
         }
         if let Some(a) = m.shifting {
-            if !(a.is_finite() && a > 0.0 && a <= 10.0) {
+            // Above 10 the sub-surface zigzag of the standing wave is held
+            // off at L/l0 = 100 for a larger decay (papers/smoothing_damping/);
+            // 50 bounds a typo, the shift is capped per step anyway.
+            if !(a.is_finite() && a > 0.0 && a <= 50.0) {
                 return field_err(
                     "mps.shifting",
-                    format!("{a} must be in (0, 10]: the shifting coefficient A (2 is usual), or None to switch shifting off"),
+                    format!("{a} must be in (0, 50]: the shifting coefficient A (10 with the still-water options), or None to switch shifting off"),
                 );
             }
         }
