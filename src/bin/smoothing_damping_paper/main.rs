@@ -146,6 +146,11 @@ struct Cli {
     /// column.
     #[arg(long, value_name = "COLUMN")]
     x: Option<String>,
+    /// With --x: one line per value of this study.csv column (another
+    /// swept parameter, e.g. spacing), instead of one line through every
+    /// variant.
+    #[arg(long, value_name = "COLUMN", requires = "x")]
+    by: Option<String>,
     /// Gauge columns averaged on each side, LEFT/RIGHT with comma-separated
     /// names (3D slab: left_y1,..,left_y4/right_y1,..,right_y4).
     #[arg(
@@ -173,7 +178,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     let (study, out, shown) = (cli.study, cli.out, cli.source);
-    let (table_only, x_column) = (cli.table, cli.x);
+    let (table_only, x_column, by) = (cli.table, cli.x, cli.by);
     let (left, right) = parse_gauges(&cli.gauges)?;
     let gauges = Gauges {
         left,
@@ -198,9 +203,21 @@ fn run(cli: Cli) -> Result<()> {
         measured.push(measure(&study.join(name).join("probes.csv"), &gauges)?);
     }
     if let Some(name) = table_only {
-        return write_table(&out, &name, &rows, &measured, &gauges, x_column.as_deref());
+        let x = x_column.as_deref().map(|col| XAxis {
+            column: col,
+            by: by.as_deref(),
+        });
+        return write_table(&out, &name, &rows, &measured, &gauges, x);
     }
     write_smoothing(&out, &shown, &rows, &measured)
+}
+
+/// `--x COLUMN [--by COLUMN]`: the fitted decay against one study.csv
+/// column, one line per value of another.
+#[derive(Clone, Copy)]
+struct XAxis<'a> {
+    column: &'a str,
+    by: Option<&'a str>,
 }
 
 /// `--table NAME`: `NAME.md`, `NAME.csv`, and with `--x` `NAME.png`.
@@ -210,7 +227,7 @@ fn write_table(
     rows: &[Row],
     measured: &[Measured],
     g: &Gauges,
-    x_column: Option<&str>,
+    x_axis: Option<XAxis>,
 ) -> Result<()> {
     let mut md = String::new();
     writeln!(
@@ -282,9 +299,13 @@ fn write_table(
             num(number(r, "steps")),
         ];
         writeln!(csv, "{variant},{}", cells.join(","))?;
-        if let (Some(col), Some(f)) = (x_column, f) {
-            if let Some(x) = number(r, col) {
-                points.push((x, f.decay_per_period(), f.decay_per_period_se()));
+        if let (Some(ax), Some(f)) = (x_axis, f) {
+            if let Some(x) = number(r, ax.column) {
+                let group = ax
+                    .by
+                    .map(|b| format!("{b}={}", r.get(b).map_or("?", |v| v)))
+                    .unwrap_or_else(|| "fit".into());
+                points.push((group, x, f.decay_per_period(), f.decay_per_period_se()));
             }
         }
     }
@@ -301,23 +322,36 @@ fn write_table(
         "amplitude [mm]",
         &amp_lines,
     )?;
-    if let Some(col) = x_column {
-        let at = |k: f64| -> Vec<(f64, f64)> {
+    if let Some(ax) = x_axis {
+        // Groups in the order they first appear.
+        let mut groups: Vec<&str> = Vec::new();
+        for (g, ..) in &points {
+            if !groups.contains(&g.as_str()) {
+                groups.push(g);
+            }
+        }
+        let at = |group: &str, k: f64| -> Vec<(f64, f64)> {
             points
                 .iter()
-                .map(|&(x, d, se)| (x, 100.0 * (d + k * se)))
+                .filter(|(g, ..)| g == group)
+                .map(|&(_, x, d, se)| (x, 100.0 * (d + k * se)))
                 .collect()
         };
+        let mut series = Vec::new();
+        for g in &groups {
+            series.push(Series::line(g, at(g, 0.0)));
+            series.push(Series::markers(&format!("{g} + 1 s.e."), at(g, 1.0)));
+            series.push(Series::markers(&format!("{g} − 1 s.e."), at(g, -1.0)));
+        }
         plot_xy(
             &out.join(format!("{name}.png")),
-            &format!("Standing wave: fitted decay per period against {col}"),
-            col,
+            &format!(
+                "Standing wave: fitted decay per period against {}",
+                ax.column
+            ),
+            ax.column,
             "decay per period [%] (fit, ± one standard error)",
-            &[
-                Series::line("fit", at(0.0)),
-                Series::markers("+ 1 s.e.", at(1.0)),
-                Series::markers("− 1 s.e.", at(-1.0)),
-            ],
+            &series,
         )?;
     }
     print!("{md}");
@@ -441,8 +475,8 @@ mod tests {
         assert_eq!(cli.out, Path::new("papers/smoothing_damping"));
         assert_eq!(cli.source, "Mixed(gamma: 0.01)");
         assert_eq!(
-            (cli.table, cli.x, cli.from, cli.to),
-            (None, None, 0.2, None)
+            (cli.table, cli.x, cli.by, cli.from, cli.to),
+            (None, None, None, 0.2, None)
         );
         assert_eq!(cli.gauges, "left_wall/right_wall");
         let cli = parse("--study out/decay3d --table decay_3d_columns_6s --to 6.0 --gauges left_y1,left_y2,left_y3,left_y4/right_y1,right_y2,right_y3,right_y4");
@@ -453,6 +487,12 @@ mod tests {
         let cli =
             parse("--study out/smooth50 --table smoothing_50 --x mps.pressure_smoothing.passes");
         assert_eq!(cli.x.as_deref(), Some("mps.pressure_smoothing.passes"));
+        let cli = parse(
+            "--study out/shift_strength --table shifting_strength --x mps.shifting --by spacing",
+        );
+        assert_eq!(cli.by.as_deref(), Some("spacing"));
+        // --by needs --x.
+        assert!(Cli::try_parse_from(["smoothing_damping_paper", "--by", "spacing"]).is_err());
         // A repeated flag: the last one counts, as before clap.
         assert_eq!(parse("--from 1 --from 0.5").from, 0.5);
     }
