@@ -562,9 +562,10 @@ pub struct MpsSpec {
     /// water quiet for 8 s before disorder grows; A = 10 keeps it under
     /// 1 % of sqrt(gH) for 10 s and the standing wave's decay at 0.18 % per
     /// period. At most 50. Stronger shifting holds off the standing wave's
-    /// sub-surface zigzag at L/l0 = 100 (A = 15 or 20: none to 10 s,
-    /// against 0.12 l0 at 10 s with A = 10) but costs decay
-    /// (`papers/smoothing_damping/`).
+    /// sub-surface zigzag at L/l0 = 100 (A = 15 or 20: under 0.01 l0 to
+    /// 10 s, against 0.12 l0 at 10 s with A = 10; A = 15 delays it by
+    /// about 6 s, not for good) but costs decay (0.32 and 0.55 % per
+    /// period against 0.20 %, `papers/smoothing_damping/`).
     pub shifting: Option<f64>,
     /// Tangential shifting of the free-surface particles, coefficient `A_s`
     /// (needs `shifting`): each flagged particle moves along the surface by
