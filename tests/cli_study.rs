@@ -212,7 +212,7 @@ fn bad_study_files_name_the_line_the_field_and_what_is_allowed() {
         &edit("WallTime,", "WallClock,"),
         &[
             "study.ron:14:18: metrics.2: unknown metric `WallClock`",
-            "allowed: Period, Decay, DecayFit, Hydrostatic, MaxSpeed, WallTime, Steps, PpeIterations",
+            "allowed: Period, Decay, DecayFit, EnergyDecayFit, Hydrostatic, MaxSpeed, WallTime, Steps, PpeIterations",
         ],
     );
     study_fails(
@@ -244,6 +244,14 @@ fn bad_study_files_name_the_line_the_field_and_what_is_allowed() {
             "Hydrostatic(probe: \"level\")",
         ),
         &["study.ron:12:21: metrics.0.probe: probe `level` is not a Pressure probe"],
+    );
+    study_fails(
+        "study_energy_fit_needs_an_energy_probe",
+        &edit(
+            "MaxSpeed(probe: \"speed\")",
+            "EnergyDecayFit(probe: \"speed\")",
+        ),
+        &["metrics.1.probe: probe `speed` is not a KineticEnergy probe; add one to the case, e.g. KineticEnergy(name: ...)"],
     );
     study_fails(
         "study_empty_values",

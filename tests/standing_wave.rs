@@ -11,8 +11,25 @@
 //! study studies/still_water_options.ron`); with the options (A = 10)
 //! −0.39 % over 4 s (decay 0.18 % per period). 2.6 s simulated here: two periods after
 //! the start-up window.
+//!
+//! The same run's `KineticEnergy` probe: the wave's energy is
+//! `ρ g a² L / 4` per metre of tank width (linear theory), all of it
+//! kinetic a quarter period after the start, when the surface is flat.
+//! The start is subtle: a lattice displaced by a divergence-free linear
+//! field keeps its potential energy (Σ m g ξ_y = 0), but the field's
+//! Jacobian is `1 + det ∇ξ < 1` at second order, so the surface rows
+//! start compressed, and lifting that deficit (a² k L coth(kh) / 2 of
+//! area) from where it lies to the surface costs `ρ g a² L / 4` in deep
+//! water. The solver's density correction releases it in the first
+//! 0.1 s (the kinetic energy spikes to 0.14–0.44 J/m at 0.01 s, then
+//! falls); the check is that the wave comes out of that with its linear
+//! energy. Measured +2.2 % here, +0.3 % and +0.8 % at L/l0 = 100
+//! (Courant 0.05) and 200 with the relaxed source of
+//! `studies/standing_wave_energy_steps.ron`; the bound is 3 %. The
+//! energy fit's period (`study::fit::fit_energy`) must meet the gauge's 1 %.
 
 mod common;
+use mpsbem::study::fit::fit_energy;
 use mpsbem::study::metrics::{period, window};
 
 #[test]
@@ -43,5 +60,34 @@ fn standing_wave_period_matches_linear_theory() {
     assert!(
         (measured / target - 1.0).abs() < 0.01,
         "period {measured} s against {target} s"
+    );
+
+    let col = names.iter().position(|n| n == "kinetic").unwrap();
+    let e: Vec<f64> = rows.iter().map(|r| r[col]).collect();
+    let t_all: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    let (a, rho) = (0.01, 1000.0);
+    let potential = rho * g * a * a * l / 4.0;
+    let (_, first) = window(&t_all, &e, 0.2, 0.45);
+    let peak = first.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    println!(
+        "kinetic energy at the first flat surface {peak:.5} J/m, initial potential energy {potential:.5} J/m ({:+.2} %)",
+        100.0 * (peak / potential - 1.0)
+    );
+    assert!(
+        (peak / potential - 1.0).abs() < 0.03,
+        "kinetic energy {peak} J/m against {potential} J/m"
+    );
+    let (te, ee) = window(&t_all, &e, 0.2, f64::INFINITY);
+    let fit = fit_energy(&te, &ee).unwrap();
+    println!(
+        "energy fit: period {:.4} s, decay per period {:.3} ± {:.3} %",
+        fit.period(),
+        100.0 * fit.decay_per_period(),
+        100.0 * fit.decay_per_period_se()
+    );
+    assert!(
+        (fit.period() / target - 1.0).abs() < 0.01,
+        "energy period {} s against {target} s",
+        fit.period()
     );
 }

@@ -789,6 +789,12 @@ pub enum ProbeSpec {
     /// Largest fluid particle speed [m/s] at the output time: the spurious
     /// motion of water that should be at rest, the sloshing speed of a wave.
     MaxSpeed { name: String },
+    /// Kinetic energy of the fluid particles [J; J per metre of depth in
+    /// 2D], `Σ ½ ρ l0^D |u_i|²`. A standing or sloshing wave's energy is all
+    /// kinetic when its surface is flat, so the decay of this signal's
+    /// oscillation measures the wave's damping over the whole fluid, with
+    /// no gauge placement in it (the study metric `EnergyDecayFit`).
+    KineticEnergy { name: String },
 }
 
 fn default_probe_radius() -> f64 {

@@ -39,6 +39,11 @@ pub enum Probe<const D: usize> {
     MaxSpeed {
         name: String,
     },
+    KineticEnergy {
+        name: String,
+        /// `ρ l0^D`, the mass every particle carries.
+        particle_mass: f64,
+    },
 }
 
 impl<const D: usize> Probe<D> {
@@ -47,7 +52,8 @@ impl<const D: usize> Probe<D> {
             Probe::Pressure { name, .. }
             | Probe::WaterHeight { name, .. }
             | Probe::Front { name, .. }
-            | Probe::MaxSpeed { name } => name,
+            | Probe::MaxSpeed { name }
+            | Probe::KineticEnergy { name, .. } => name,
         }
     }
 }
@@ -591,6 +597,10 @@ where
                         }
                     }
                     ProbeSpec::MaxSpeed { name } => Probe::MaxSpeed { name: name.clone() },
+                    ProbeSpec::KineticEnergy { name } => Probe::KineticEnergy {
+                        name: name.clone(),
+                        particle_mass: density * l0.powi(D as i32),
+                    },
                 })
             })
             .collect::<Result<Vec<_>>>()?;

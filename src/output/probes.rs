@@ -1,5 +1,6 @@
 //! Probes: pressure at a point, water height at a horizontal position, a
-//! leading edge and the largest particle speed. Each is a reduction over the fluid particles (brute force:
+//! leading edge, the largest particle speed and the kinetic energy. Each is
+//! a reduction over the fluid particles (brute force:
 //! probes are evaluated only at output times, so O(N) per probe is cheap and
 //! needs no limit on the probe radius). On several ranks each rank reduces
 //! its owned particles and the partial results are combined
@@ -42,19 +43,26 @@ pub fn evaluate_in<const D: usize>(
             Partial::Weighted(s[0], s[1])
         }
         Partial::Largest(m) => Partial::Largest(comm.max_f64(m)),
+        Partial::Sum(e) => {
+            let mut s = [e];
+            comm.sum_f64_slice(&mut s);
+            Partial::Sum(s[0])
+        }
     };
     finish(probe, part, l0)
 }
 
 /// What a set of particles gives a probe before it is finished: weighted
-/// sums (pressure) or a largest value (the others), both of which add up
-/// over ranks.
+/// sums (pressure), a plain sum (kinetic energy) or a largest value (the
+/// others), all of which combine over ranks.
 #[derive(Debug, Clone, Copy)]
 enum Partial {
     /// Σ w and Σ w p.
     Weighted(f64, f64),
     /// −∞ when no particle counts (0 for a speed).
     Largest(f64),
+    /// A plain sum over the particles (0 without particles).
+    Sum(f64),
 }
 
 fn partial<const D: usize>(
@@ -93,6 +101,9 @@ fn partial<const D: usize>(
                 .map(|u| u.norm())
                 .reduce(|| 0.0, f64::max),
         ),
+        Probe::KineticEnergy { particle_mass, .. } => Partial::Sum(
+            0.5 * particle_mass * velocity.par_iter().map(|u| u.norm_squared()).sum::<f64>(),
+        ),
         Probe::Front { axis, below, .. } => {
             let lim = below.unwrap_or(f64::INFINITY);
             Partial::Largest(
@@ -114,6 +125,7 @@ fn finish<const D: usize>(probe: &Probe<D>, part: Partial, l0: f64) -> f64 {
                 f64::NAN
             }
         }
+        (_, Partial::Sum(e)) => e,
         // A speed is its largest value itself (0 without particles).
         (Probe::MaxSpeed { .. }, Partial::Largest(m)) => m,
         (_, Partial::Largest(top)) => {

@@ -84,37 +84,53 @@ const NP: usize = 8;
 const W: usize = 6;
 const DL: usize = 7;
 
+/// What the two level parameters `(m0, m1)` of the model are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// `m0 + m1 τ`: a gauge's mean level and its drift (volume loss).
+    Drift,
+    /// `m0 e^{−δτ} + m1`: a mean that decays with the oscillation, over a
+    /// constant floor. A wave's kinetic energy `E e^{−2δt} sin²(ωt)` is
+    /// `(E/2) e^{−2δt} (1 − cos 2ωt)`: its mean decays at the rate of its
+    /// oscillation, and a spurious motion of the particles adds a floor.
+    Decaying,
+}
+
 /// Model value and its gradient in `(a, b, c, d, m0, m1, ω, δ)` at τ.
-fn model(p: &[f64; NP], tau: f64) -> (f64, [f64; NP]) {
-    let [a, b, c, d, _, _, w, dl] = *p;
+fn model(p: &[f64; NP], tau: f64, level: Level) -> (f64, [f64; NP]) {
+    let [a, b, c, d, m0, m1, w, dl] = *p;
     let e1 = (-dl * tau).exp();
     let e2 = e1 * e1;
     let (s1, c1) = (w * tau).sin_cos();
     let (s2, c2) = (2.0 * w * tau).sin_cos();
     let f1 = e1 * (a * c1 + b * s1);
     let f2 = e2 * (c * c2 + d * s2);
-    let value = f1 + f2 + p[4] + p[5] * tau;
+    let (level_value, g_m0, g_m1, level_rate) = match level {
+        Level::Drift => (m0 + m1 * tau, 1.0, tau, 0.0),
+        Level::Decaying => (e1 * m0 + m1, e1, 1.0, e1 * m0),
+    };
+    let value = f1 + f2 + level_value;
     let grad = [
         e1 * c1,
         e1 * s1,
         e2 * c2,
         e2 * s2,
-        1.0,
-        tau,
+        g_m0,
+        g_m1,
         tau * (e1 * (b * c1 - a * s1) + 2.0 * e2 * (d * c2 - c * s2)),
-        -tau * (f1 + 2.0 * f2),
+        -tau * (f1 + 2.0 * f2 + level_rate),
     ];
     (value, grad)
 }
 
 /// The linear parameters that fit best for a given `(ω, δ)`, and the
 /// residual sum of squares; `None` if the normal equations are singular.
-fn linear_solve(tau: &[f64], x: &[f64], w: f64, dl: f64) -> Option<([f64; NP], f64)> {
+fn linear_solve(tau: &[f64], x: &[f64], w: f64, dl: f64, level: Level) -> Option<([f64; NP], f64)> {
     let mut ata = DMatrix::<f64>::zeros(6, 6);
     let mut atb = DVector::<f64>::zeros(6);
     let probe = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, w, dl];
     for (&t, &v) in tau.iter().zip(x) {
-        let (_, g) = model(&probe, t);
+        let (_, g) = model(&probe, t, level);
         for i in 0..6 {
             atb[i] += g[i] * v;
             for j in 0..6 {
@@ -125,13 +141,13 @@ fn linear_solve(tau: &[f64], x: &[f64], w: f64, dl: f64) -> Option<([f64; NP], f
     let sol = ata.cholesky()?.solve(&atb);
     let mut p = probe;
     p[..6].copy_from_slice(sol.as_slice());
-    Some((p, rss(&p, tau, x)))
+    Some((p, rss(&p, tau, x, level)))
 }
 
-fn rss(p: &[f64; NP], tau: &[f64], x: &[f64]) -> f64 {
+fn rss(p: &[f64; NP], tau: &[f64], x: &[f64], level: Level) -> f64 {
     tau.iter()
         .zip(x)
-        .map(|(&t, &v)| (model(p, t).0 - v).powi(2))
+        .map(|(&t, &v)| (model(p, t, level).0 - v).powi(2))
         .sum()
 }
 
@@ -139,6 +155,16 @@ fn rss(p: &[f64; NP], tau: &[f64], x: &[f64]) -> f64 {
 /// a gauge signal), starting from a guess of the period `period_guess` [s]
 /// (the zero-crossing period will do; the grid searches ±15 % around it).
 pub fn fit_damped(t: &[f64], x: &[f64], period_guess: f64) -> Result<DampedFit> {
+    fit_damped_level(t, x, period_guess, Level::Drift)
+}
+
+/// [`fit_damped`] with the level terms of `level`.
+pub fn fit_damped_level(
+    t: &[f64],
+    x: &[f64],
+    period_guess: f64,
+    level: Level,
+) -> Result<DampedFit> {
     let n = x.len();
     if t.len() != n {
         bail!("{} times but {} values", t.len(), n);
@@ -166,7 +192,7 @@ pub fn fit_damped(t: &[f64], x: &[f64], period_guess: f64) -> Result<DampedFit> 
         for j in 0..=16 {
             // δT from −0.4 to +0.4.
             let dl = (-0.4 + 0.05 * j as f64) * w / (2.0 * PI);
-            if let Some((p, r)) = linear_solve(&tau, x, w, dl) {
+            if let Some((p, r)) = linear_solve(&tau, x, w, dl, level) {
                 if best.as_ref().is_none_or(|b| r < b.1) {
                     best = Some((p, r));
                 }
@@ -181,7 +207,7 @@ pub fn fit_damped(t: &[f64], x: &[f64], period_guess: f64) -> Result<DampedFit> 
         let mut jtj = DMatrix::<f64>::zeros(NP, NP);
         let mut jtr = DVector::<f64>::zeros(NP);
         for (&t, &v) in tau.iter().zip(x) {
-            let (m, g) = model(p, t);
+            let (m, g) = model(p, t, level);
             let res = m - v;
             for i in 0..NP {
                 jtr[i] += g[i] * res;
@@ -207,7 +233,7 @@ pub fn fit_damped(t: &[f64], x: &[f64], period_guess: f64) -> Result<DampedFit> 
         for i in 0..NP {
             trial[i] += step[i];
         }
-        let rt = rss(&trial, &tau, x);
+        let rt = rss(&trial, &tau, x, level);
         if rt <= r {
             let converged = r - rt <= 1e-14 * r.max(f64::MIN_POSITIVE);
             p = trial;
@@ -227,7 +253,7 @@ pub fn fit_damped(t: &[f64], x: &[f64], period_guess: f64) -> Result<DampedFit> 
     let residuals: Vec<f64> = tau
         .iter()
         .zip(x)
-        .map(|(&t, &v)| v - model(&p, t).0)
+        .map(|(&t, &v)| v - model(&p, t, level).0)
         .collect();
     let sum_sq: f64 = residuals.iter().map(|v| v * v).sum();
     let lag1 = if sum_sq > 0.0 {
@@ -259,6 +285,27 @@ pub fn fit_oscillation(t: &[f64], x: &[f64]) -> Result<DampedFit> {
     let guess = super::metrics::period(t, x)
         .context("no period to start the fit from (zero crossings of the mean)")?;
     fit_damped(t, x, guess)
+}
+
+/// Period and decay per period of a standing wave from its kinetic energy
+/// `K(t)` (module doc of [`Level::Decaying`]): the energy oscillates at
+/// twice the wave's frequency and decays at twice its amplitude's rate, so
+/// the fit at `(2ω, 2δ)` returns, as [`DampedFit::period`], half the wave's
+/// period, and as [`DampedFit::decay_per_period`] `1 − e^{−2δ T/2}`, which
+/// is the wave's amplitude loss per wave period `1 − e^{−δT}` itself. The
+/// returned fit is converted to the wave: `omega`, `delta` and their errors
+/// halved, `amplitude` the energy's oscillation amplitude.
+pub fn fit_energy(t: &[f64], k: &[f64]) -> Result<DampedFit> {
+    let guess = super::metrics::period(t, k)
+        .context("no period to start the fit from (zero crossings of the mean energy)")?;
+    let f = fit_damped_level(t, k, guess, Level::Decaying)?;
+    Ok(DampedFit {
+        omega: 0.5 * f.omega,
+        omega_se: 0.5 * f.omega_se,
+        delta: 0.5 * f.delta,
+        delta_se: 0.5 * f.delta_se,
+        ..f
+    })
 }
 
 /// Amplitude of the oscillation at angular frequency `omega` in each whole
@@ -456,6 +503,32 @@ mod tests {
         for (tm, a) in amps {
             let want = A * (-delta * tm).exp();
             assert!((a - want).abs() < 1e-3 * A, "at {tm}: {a} vs {want}");
+        }
+    }
+
+    /// A wave's kinetic energy `E e^{−2δt} sin²(ωt + φ)` over a floor of
+    /// spurious motion: `fit_energy` returns the wave's own period and
+    /// amplitude loss per period, to round-off also when the loss is
+    /// strong; a mean drifting linearly (the gauges' level model) leaves a
+    /// residual of 3 % of the oscillation there.
+    #[test]
+    fn the_energy_fit_gives_the_wave_period_and_amplitude_decay() {
+        for loss in [0.0, 0.002, 0.066] {
+            let delta = -(1.0f64 - loss).ln() / T;
+            let w = 2.0 * PI / T;
+            let t: Vec<f64> = (20..=1000).map(|k| k as f64 * 0.01).collect();
+            let k: Vec<f64> = t
+                .iter()
+                .map(|&t| 0.245 * (-2.0 * delta * t).exp() * (w * t + 0.4).sin().powi(2) + 2e-4)
+                .collect();
+            let f = fit_energy(&t, &k).unwrap();
+            assert!((f.period() / T - 1.0).abs() < 1e-9, "{loss}: {f:?}");
+            assert!((f.decay_per_period() - loss).abs() < 1e-9, "{loss}: {f:?}");
+            assert!(f.residual_rms < 1e-10, "{loss}: {f:?}");
+            let g = fit_damped(&t, &k, 0.5 * T).unwrap();
+            if loss > 0.05 {
+                assert!(g.residual_rms > 0.02 * g.amplitude, "{g:?}");
+            }
         }
     }
 

@@ -96,7 +96,8 @@ fn check_metrics(study: &Study, base: &Case) -> Result<(), (String, String)> {
         ProbeSpec::Pressure { name, .. }
         | ProbeSpec::WaterHeight { name, .. }
         | ProbeSpec::Front { name, .. }
-        | ProbeSpec::MaxSpeed { name } => name.clone(),
+        | ProbeSpec::MaxSpeed { name }
+        | ProbeSpec::KineticEnergy { name } => name.clone(),
     };
     let names: Vec<String> = probes.iter().map(name).collect();
     let mut columns = std::collections::HashSet::new();
@@ -139,13 +140,16 @@ fn check_metrics(study: &Study, base: &Case) -> Result<(), (String, String)> {
             let kind_ok = match m {
                 MetricSpec::Hydrostatic { .. } => matches!(probe, ProbeSpec::Pressure { .. }),
                 MetricSpec::MaxSpeed { .. } => matches!(probe, ProbeSpec::MaxSpeed { .. }),
+                MetricSpec::EnergyDecayFit { .. } => {
+                    matches!(probe, ProbeSpec::KineticEnergy { .. })
+                }
                 _ => true,
             };
             if !kind_ok {
-                let kind = if matches!(m, MetricSpec::Hydrostatic { .. }) {
-                    "Pressure"
-                } else {
-                    "MaxSpeed"
+                let kind = match m {
+                    MetricSpec::Hydrostatic { .. } => "Pressure",
+                    MetricSpec::EnergyDecayFit { .. } => "KineticEnergy",
+                    _ => "MaxSpeed",
                 };
                 return Err((path, format!("probe `{wanted}` is not a {kind} probe; add one to the case, e.g. {kind}(name: ...)")));
             }

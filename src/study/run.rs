@@ -296,6 +296,16 @@ fn measure(
             v.extend([f.decay_per_period(), f.decay_per_period_se()]);
             v
         }
+        MetricSpec::EnergyDecayFit { probe, target, .. } => {
+            let (t, k) = series(probe)?;
+            let f = fit::fit_energy(&t, &k)?;
+            let mut v = vec![f.period(), f.period_se()];
+            if let Some(target) = target {
+                v.push(f.period() / target - 1.0);
+            }
+            v.extend([f.decay_per_period(), f.decay_per_period_se()]);
+            v
+        }
         MetricSpec::Hydrostatic { probe, .. } => {
             let (_, p) = series(probe)?;
             let reference = *r

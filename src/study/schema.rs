@@ -80,6 +80,27 @@ pub enum MetricSpec {
         #[serde(default)]
         target: Option<f64>,
     },
+    /// Period and decay per period of a standing or sloshing wave from a
+    /// `KineticEnergy` probe: the fit of `study::fit::fit_energy` (the
+    /// energy oscillates at twice the wave's frequency, and its decay per
+    /// half period equals the amplitude's loss per wave period). The
+    /// energy sums every particle, so no gauge's placement or particle
+    /// scale noise enters; on a wave whose gauges are clean it agrees with
+    /// `DecayFit`. `name` (default: the probe) names the columns
+    /// `energy_period_<name>`, `energy_period_se_<name>`, with `target` [s]
+    /// also `energy_period_error_<name>`, then `energy_decay_<name>` and
+    /// `energy_decay_se_<name>`.
+    EnergyDecayFit {
+        probe: String,
+        #[serde(default)]
+        name: Option<String>,
+        #[serde(default)]
+        from: f64,
+        #[serde(default)]
+        to: Option<f64>,
+        #[serde(default)]
+        target: Option<f64>,
+    },
     /// A `Pressure` probe against hydrostatics, as fractions of ρ g H with H
     /// the fill height (top of the highest fluid block above its lowest
     /// bottom). The reference is ρ g (H − y) averaged with the probe's own
@@ -135,6 +156,24 @@ impl MetricSpec {
                 c.push(format!("fit_decay_se_{n}"));
                 c
             }
+            MetricSpec::EnergyDecayFit {
+                probe,
+                name,
+                target,
+                ..
+            } => {
+                let n = name.as_deref().unwrap_or(probe);
+                let mut c = vec![
+                    format!("energy_period_{n}"),
+                    format!("energy_period_se_{n}"),
+                ];
+                if target.is_some() {
+                    c.push(format!("energy_period_error_{n}"));
+                }
+                c.push(format!("energy_decay_{n}"));
+                c.push(format!("energy_decay_se_{n}"));
+                c
+            }
             MetricSpec::Hydrostatic { probe, .. } => ["p_mean_error", "p_rms_error", "p_rms_noise"]
                 .iter()
                 .map(|m| format!("{m}_{probe}"))
@@ -158,7 +197,9 @@ impl MetricSpec {
             MetricSpec::DecayFit {
                 gauges, opposite, ..
             } => gauges.iter().chain(opposite).map(String::as_str).collect(),
-            MetricSpec::Hydrostatic { probe, .. } | MetricSpec::MaxSpeed { probe, .. } => {
+            MetricSpec::Hydrostatic { probe, .. }
+            | MetricSpec::MaxSpeed { probe, .. }
+            | MetricSpec::EnergyDecayFit { probe, .. } => {
                 vec![probe]
             }
             _ => Vec::new(),
@@ -180,6 +221,7 @@ impl MetricSpec {
             MetricSpec::Period { from, to, .. }
             | MetricSpec::Decay { from, to, .. }
             | MetricSpec::DecayFit { from, to, .. }
+            | MetricSpec::EnergyDecayFit { from, to, .. }
             | MetricSpec::Hydrostatic { from, to, .. }
             | MetricSpec::MaxSpeed { from, to, .. } => (*from, to.unwrap_or(f64::INFINITY)),
             _ => (0.0, f64::INFINITY),
