@@ -89,11 +89,28 @@ const DL: usize = 7;
 pub enum Level {
     /// `m0 + m1 τ`: a gauge's mean level and its drift (volume loss).
     Drift,
-    /// `m0 e^{−δτ} + m1`: a mean that decays with the oscillation, over a
-    /// constant floor. A wave's kinetic energy `E e^{−2δt} sin²(ωt)` is
-    /// `(E/2) e^{−2δt} (1 − cos 2ωt)`: its mean decays at the rate of its
-    /// oscillation, and a spurious motion of the particles adds a floor.
+    /// `m0 + m1 (1 − e^{−δτ})/δ`: a mean that decays at the oscillation's
+    /// rate over a constant floor. A wave's kinetic energy
+    /// `E e^{−2δt} sin²(ωt)` is `(E/2) e^{−2δt} (1 − cos 2ωt)`: its mean
+    /// decays with its oscillation, and a spurious motion of the particles
+    /// adds a floor. The basis `{1, (1 − e^{−δτ})/δ}` spans `{1, e^{−δτ}}`
+    /// but stays independent as δ → 0 (it tends to `{1, τ}`), where
+    /// `{1, e^{−δτ}}` would make the two parameters one.
     Decaying,
+}
+
+/// `(1 − e^{−δτ})/δ` and its derivative in δ, by their series where
+/// `δτ` is small (both are smooth through δ = 0).
+fn decaying_level(dl: f64, tau: f64, e1: f64) -> (f64, f64) {
+    let x = dl * tau;
+    if x.abs() < 1e-4 {
+        (
+            tau * (1.0 - x / 2.0 + x * x / 6.0),
+            tau * tau * (-0.5 + x / 3.0 - x * x / 8.0),
+        )
+    } else {
+        ((1.0 - e1) / dl, (tau * e1 * dl - (1.0 - e1)) / (dl * dl))
+    }
 }
 
 /// Model value and its gradient in `(a, b, c, d, m0, m1, ω, δ)` at τ.
@@ -105,20 +122,24 @@ fn model(p: &[f64; NP], tau: f64, level: Level) -> (f64, [f64; NP]) {
     let (s2, c2) = (2.0 * w * tau).sin_cos();
     let f1 = e1 * (a * c1 + b * s1);
     let f2 = e2 * (c * c2 + d * s2);
-    let (level_value, g_m0, g_m1, level_rate) = match level {
-        Level::Drift => (m0 + m1 * tau, 1.0, tau, 0.0),
-        Level::Decaying => (e1 * m0 + m1, e1, 1.0, e1 * m0),
+    // The level's basis function of m1 and the level's derivative in δ.
+    let (g1, level_dl) = match level {
+        Level::Drift => (tau, 0.0),
+        Level::Decaying => {
+            let (g, dg) = decaying_level(dl, tau, e1);
+            (g, m1 * dg)
+        }
     };
-    let value = f1 + f2 + level_value;
+    let value = f1 + f2 + m0 + m1 * g1;
     let grad = [
         e1 * c1,
         e1 * s1,
         e2 * c2,
         e2 * s2,
-        g_m0,
-        g_m1,
+        1.0,
+        g1,
         tau * (e1 * (b * c1 - a * s1) + 2.0 * e2 * (d * c2 - c * s2)),
-        -tau * (f1 + 2.0 * f2 + level_rate),
+        -tau * (f1 + 2.0 * f2) + level_dl,
     ];
     (value, grad)
 }
@@ -530,6 +551,20 @@ mod tests {
                 assert!(g.residual_rms > 0.02 * g.amplitude, "{g:?}");
             }
         }
+        // No decay at all, under noise: the grid's δ = 0 node is where a
+        // level basis `{1, e^{−δτ}}` would be singular; the errors must
+        // stay finite and cover the truth.
+        let w = 2.0 * PI / T;
+        let t: Vec<f64> = (20..=1000).map(|k| k as f64 * 0.01).collect();
+        let k: Vec<f64> = t
+            .iter()
+            .enumerate()
+            .map(|(j, &t)| 0.245 * (w * t).sin().powi(2) + 2e-4 + 2e-3 * uniform(j))
+            .collect();
+        let f = fit_energy(&t, &k).unwrap();
+        let se = f.decay_per_period_se();
+        assert!(se.is_finite() && se > 0.0, "{f:?}");
+        assert!(f.decay_per_period().abs() < 3.0 * se, "{f:?}");
     }
 
     #[test]

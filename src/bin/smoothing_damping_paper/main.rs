@@ -27,7 +27,9 @@
 //! study (the refinement, 3D and strong-smoothing studies) the same way
 //! and writes `NAME.md` and `NAME.csv` (window, fitted period error and
 //! decay per period with standard errors, crest-ratio decay, level change,
-//! residual, wall time, amplitude of each whole period), `NAME_amplitudes.csv`
+//! residual, wall time, amplitude of each whole period; with a `kinetic`
+//! column, the decay from the kinetic energy's fit too,
+//! `mpsbem::study::fit::fit_energy`), `NAME_amplitudes.csv`
 //! and `NAME_amplitude.png` (those amplitudes against time); with
 //! `--x COLUMN` also `NAME.png`, the fitted decay (± one standard error)
 //! against that study column.
@@ -238,15 +240,15 @@ fn write_table(
     )?;
     writeln!(
         md,
-        "| variant | window | period error (fit) | decay per period (fit) | decay (crest ratios) | level change to window end | residual RMS | wall s | amplitude per period [mm] |"
+        "| variant | window | period error (fit) | decay per period (fit) | decay per period (energy fit) | decay (crest ratios) | level change to window end | residual RMS | wall s | amplitude per period [mm] |"
     )?;
-    writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---|")?;
+    writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---:|---|")?;
     let mut amp_csv = String::from("variant,t_mid,amplitude\n");
     let mut amp_lines = Vec::new();
     let mut csv = String::from(
         "variant,from,to,fit_period,fit_period_se,fit_period_error,fit_decay,fit_decay_se,\
          fit_amplitude,fit_residual_rms,fit_residual_lag1,crest_period_error,crest_decay,\
-         level_change,wall_seconds,steps\n",
+         level_change,wall_seconds,steps,energy_period,energy_decay,energy_decay_se\n",
     );
     let plain =
         |r: &Row, k: &str, d: usize| number(r, k).map_or("—".into(), |v| format!("{v:.d$}"));
@@ -259,9 +261,18 @@ fn write_table(
             .fit
             .as_ref()
             .map_or("—".into(), |f| format!("{:.2} mm", 1e3 * f.residual_rms));
+        let energy = match &m.energy {
+            None => "—".to_string(),
+            Some(Ok(f)) => format!(
+                "{:.2} ± {:.2} %",
+                100.0 * f.decay_per_period(),
+                100.0 * f.decay_per_period_se()
+            ),
+            Some(Err(e)) => format!("fit failed: {e}"),
+        };
         writeln!(
             md,
-            "| {variant} | {:.1}–{:.1} s | {pe} | {de} | {} | {:+.1} mm | {rms} | {} | {} |",
+            "| {variant} | {:.1}–{:.1} s | {pe} | {de} | {energy} | {} | {:+.1} mm | {rms} | {} | {} |",
             m.span.0,
             m.span.1,
             pct(&m.decay, false),
@@ -281,6 +292,7 @@ fn write_table(
             m.amplitudes.iter().map(|&(tm, a)| (tm, 1e3 * a)).collect(),
         ));
         let f = m.fit.as_ref().ok();
+        let ef = m.energy.as_ref().and_then(|e| e.as_ref().ok());
         let cells = [
             num(Some(m.span.0)),
             num(Some(m.span.1)),
@@ -297,6 +309,9 @@ fn write_table(
             num(Some(m.level_change)),
             num(number(r, "wall_seconds")),
             num(number(r, "steps")),
+            num(ef.map(|f| f.period())),
+            num(ef.map(|f| f.decay_per_period())),
+            num(ef.map(|f| f.decay_per_period_se())),
         ];
         writeln!(csv, "{variant},{}", cells.join(","))?;
         if let (Some(ax), Some(f)) = (x_axis, f) {

@@ -5,7 +5,7 @@
 
 use anyhow::{Context, Result};
 use mpsbem::output::read_csv;
-use mpsbem::study::fit::{fit_oscillation, gauge_signal, period_amplitudes, DampedFit};
+use mpsbem::study::fit::{fit_energy, fit_oscillation, gauge_signal, period_amplitudes, DampedFit};
 use mpsbem::study::metrics::{decay_per_period, period, window};
 use std::path::Path;
 
@@ -29,6 +29,10 @@ pub struct Measured {
     pub decay: Result<f64, String>,
     /// The least-squares fit of the antisymmetric part.
     pub fit: Result<DampedFit, String>,
+    /// The fit of the `kinetic` column (`KineticEnergy` probe) over the
+    /// same window, converted to the wave (`fit::fit_energy`); `None` when
+    /// the run has no such column.
+    pub energy: Option<Result<DampedFit, String>>,
     /// Amplitude [m] of each whole period of the window at the fitted
     /// frequency, `(mid time, amplitude)` (empty if the fit failed).
     pub amplitudes: Vec<(f64, f64)>,
@@ -65,6 +69,11 @@ pub fn measure(probes: &Path, g: &Gauges) -> Result<Measured> {
         _ => f64::NAN,
     };
     let fit = fit_oscillation(&tw, &xw).map_err(|e| format!("{e:#}"));
+    let energy = names.iter().position(|n| n == "kinetic").map(|k| {
+        let e: Vec<f64> = data.iter().map(|d| d[k]).collect();
+        let (te, ew) = window(&t, &e, g.from, g.to);
+        fit_energy(&te, &ew).map_err(|e| format!("{e:#}"))
+    });
     let amplitudes = fit
         .as_ref()
         .map_or(Vec::new(), |f| period_amplitudes(&tw, &xw, f.omega));
@@ -74,6 +83,7 @@ pub fn measure(probes: &Path, g: &Gauges) -> Result<Measured> {
             .map_err(|e| e.to_string()),
         decay: decay_per_period(&tw, &xw).map_err(|e| e.to_string()),
         fit,
+        energy,
         amplitudes,
         span: (
             tw.first().copied().unwrap_or(f64::NAN),
