@@ -378,6 +378,13 @@ fn surface_shifting_needs_the_shifting() {
         "surface_shift_ok",
         &["mps.shifting=10.0", "mps.surface_shifting=10.0"],
     );
+    // The depth target retargets the mixed source's density part.
+    set_fails(
+        "depth_target_density_source",
+        &["mps.depth_target=true", "mps.source=Density"],
+        &["mps.depth_target", "needs the mixed source"],
+    );
+    set_ok("depth_target_ok", &["mps.depth_target=true"]);
 }
 
 #[test]

@@ -576,6 +576,16 @@ pub struct MpsSpec {
     /// L/l0 = 100; with `Some(10.0)` it stays at the wave's own orbital
     /// speed for 20 s (`papers/smoothing_damping/`).
     pub surface_shifting: Option<f64>,
+    /// The mixed source's density part restores, under the free surface,
+    /// the number density of a particle at its depth below a flat surface
+    /// (`f(d) n0`, the depth from the flagged neighbours' positions,
+    /// `mps::density_target`) instead of `n0`, so the surface band is not
+    /// squeezed. Default false. Needs `Mixed` or `MixedRelaxation`. With it
+    /// the standing wave's period is within 0.1 % and its decay falls at
+    /// first order under refinement (1.19 → 0.68 % per period at L/l0 =
+    /// 100 → 200); but at L/l0 = 50 its band lifts off within 2 s
+    /// (`papers/smoothing_damping/`).
+    pub depth_target: bool,
     /// Spatial smoothing of the PPE pressure before the pressure gradient
     /// (the source report's smoothing, which damps waves: see
     /// `mps::smoothing`), e.g. `pressure_smoothing: (passes: 1, weight:
@@ -606,6 +616,7 @@ impl Default for MpsSpec {
             wall_pressure: crate::mps::params::WallPressure::Mirror,
             shifting: None,
             surface_shifting: None,
+            depth_target: false,
             pressure_smoothing: None,
         }
     }

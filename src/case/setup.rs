@@ -397,6 +397,18 @@ where
                 );
             }
         }
+        if m.depth_target
+            && !matches!(
+                m.source,
+                crate::mps::params::SourceTerm::Mixed { .. }
+                    | crate::mps::params::SourceTerm::MixedRelaxation { .. }
+            )
+        {
+            return field_err(
+                "mps.depth_target",
+                "needs the mixed source, whose density part it retargets: set mps.source to Mixed(gamma: 0.01) or MixedRelaxation(time: ...), or remove depth_target".to_string(),
+            );
+        }
         if let Some(s) = &m.pressure_smoothing {
             if !(s.weight.is_finite() && s.weight > 0.0 && s.weight <= 1.0) {
                 return field_err(
@@ -656,6 +668,11 @@ where
                         weight: s.weight,
                     }
                 }),
+                depth_target: if m.depth_target {
+                    crate::mps::free_surface::HalfSpaceProfile::new::<D>(l0, kn.re)
+                } else {
+                    None
+                },
             },
             particles,
             markers,

@@ -123,6 +123,9 @@ pub struct MpsParams<const D: usize> {
     pub shifting: Option<super::shifting::Shifting>,
     /// Spatial smoothing of the PPE pressure before the gradient (`None`: off).
     pub pressure_smoothing: Option<super::smoothing::PressureSmoothing>,
+    /// The mixed source's density target by depth below the free surface
+    /// (`mps::density_target`; `None`: `n0` everywhere).
+    pub depth_target: Option<super::free_surface::HalfSpaceProfile>,
 }
 
 impl<const D: usize> MpsParams<D> {

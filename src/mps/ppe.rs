@@ -185,14 +185,16 @@ pub fn apply_surface(a: &mut CsrMatrix, surface: &[bool]) -> Result<(), LinalgEr
 /// Right-hand side of the PPE. `velocity_term` holds the walk's
 /// [`VelocityTerm`] (∇·u* for the mixed source, `Dn*/Dt` for the
 /// higher-order ones; may be empty for the density source) and `start` the
-/// start-of-step state for `ErrorCompensating` (empty otherwise). Surface
-/// rows are 0.
+/// start-of-step state for `ErrorCompensating` (empty otherwise), and
+/// `target` the number density the mixed source's density part restores
+/// (`mps::density_target`; empty: `n0` everywhere). Surface rows are 0.
 pub fn source<const D: usize>(
     params: &MpsParams<D>,
     n_star: &[f64],
     surface: &[bool],
     velocity_term: &[f64],
     start: &[sources::StartOfStep],
+    target: &[f64],
     dt: f64,
 ) -> Vec<f64> {
     let rho = params.density;
@@ -208,7 +210,8 @@ pub fn source<const D: usize>(
             match params.source {
                 SourceTerm::Density => rho / (dt * dt) * density_dev,
                 SourceTerm::Mixed { .. } | SourceTerm::MixedRelaxation { .. } => {
-                    -rho / dt * velocity_term[i] + gamma * rho / (dt * dt) * density_dev
+                    let dev = target.get(i).map_or(density_dev, |t| (n_star[i] - t) / n0);
+                    -rho / dt * velocity_term[i] + gamma * rho / (dt * dt) * dev
                 }
                 SourceTerm::HigherOrder => sources::higher_order(rho, n0, dt, velocity_term[i]),
                 SourceTerm::ErrorCompensating => {

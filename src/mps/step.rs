@@ -283,7 +283,27 @@ pub fn advance_with<const D: usize>(
     clock.lap(&mut stats.times.density, &mut stats.waits.density);
 
     // 4. Pressure Poisson equation.
-    let mut b = ppe::source(params, &n_star, &surface, &velocity_term, &start, dt);
+    let target = match &params.depth_target {
+        None => Vec::new(),
+        Some(profile) => super::density_target::depth_targets(
+            &nb,
+            params.kn.re,
+            params.spacing,
+            params.kn.n0,
+            profile,
+            &surface,
+            owned,
+        ),
+    };
+    let mut b = ppe::source(
+        params,
+        &n_star,
+        &surface,
+        &velocity_term,
+        &start,
+        &target,
+        dt,
+    );
     if !dirichlet.is_empty() {
         free_surface::fold_dirichlet(&a, &surface, &dirichlet, &mut b);
     }

@@ -1,0 +1,154 @@
+//! The number density the mixed source's density part restores, by depth.
+//!
+//! The density part of the mixed source (`Mixed`, `MixedRelaxation`)
+//! drives `n*_i` back to `n0`. Within `re` of the free surface the support
+//! is cut by the surface, so even the exact lattice reads less: below a
+//! flat surface of the aligned 2D lattice at `re = 3.1 l0` the second row
+//! has 0.918 n0 and the third 0.998 n0. Restoring `n0` there is a suction
+//! that compresses the surface band: in the standing wave the top-to-second
+//! row gap settles at 0.85 l0 and the next at 0.95 l0
+//! (`papers/smoothing_damping/`), and that band buckles into a zigzag of
+//! its rows (wave number π/l0 along the surface) that wrecks long runs.
+//!
+//! With `mps.depth_target: true` the target is instead the number density of a particle
+//! at that depth below a flat continuum surface, `f(d) n0`
+//! ([`HalfSpaceProfile`], the particle's own cell left out; it matches the
+//! aligned lattice's rows to 0.3–0.6 %). The depth is read from the
+//! *positions* of the flagged surface particles, not from `n*_i` (a
+//! target taken from the particle's own density would cancel the term):
+//!
+//! `d_i = l0/2 + n̂_i · Σ_s w_is r_is / Σ_s w_is`
+//!
+//! over the flagged neighbours `s` within `re` (their mirrors included),
+//! with `n̂_i = −M_i/|M_i|`, `M_i = Σ_j w_ij r_ij` over every neighbour
+//! (mirrors in, so a wall is not read as a surface). The `l0/2` is the
+//! distance from the top row's centres to the water's edge, where `f`
+//! places the surface. A particle with no flagged neighbour within `re`
+//! keeps `n0`.
+//!
+//! The restoring force is unchanged where the band is compressed: the
+//! depth shrinks with the band, the target with it, but more slowly than
+//! the density grows, so a compressed band reads an excess and is pushed
+//! apart.
+//!
+//! Measured (`papers/smoothing_damping/`, `studies/standing_wave_depth_target.ron`):
+//! the standing wave's band is no longer squeezed, its period comes within
+//! 0.1 % of linear theory and its decay per period falls at first order
+//! under refinement (1.19 → 0.68 % at L/l0 = 100 → 200), where without it
+//! a growth of the wave cancels a time-step damping. Known limits, why it
+//! is opt-in: at L/l0 = 50 the surface band lifts off within 2 s, the
+//! decay at L/l0 = 100 and the default step is above 1 % per period, and
+//! the turned square tank churns more (`papers/near_wall_flow/`).
+
+use super::free_surface::HalfSpaceProfile;
+use super::neighborhood::Neighborhood;
+use crate::kernel::weight;
+use rayon::prelude::*;
+
+/// The density part's target `n_i` of the first `owned` particles (module
+/// doc); `n0` for flagged particles (their rows are Dirichlet) and for
+/// particles out of the surface's reach. `surface` covers ghosts too.
+pub fn depth_targets<const D: usize>(
+    nb: &Neighborhood<D>,
+    re: f64,
+    l0: f64,
+    n0: f64,
+    profile: &HalfSpaceProfile,
+    surface: &[bool],
+    owned: usize,
+) -> Vec<f64> {
+    (0..owned)
+        .into_par_iter()
+        .map(|i| {
+            if surface[i] {
+                return n0;
+            }
+            target(nb, i, re, l0, profile, surface).map_or(n0, |f| f * n0)
+        })
+        .collect()
+}
+
+/// `f(d_i)` of particle `i`, or `None` without a flagged neighbour or a
+/// normal.
+fn target<const D: usize>(
+    nb: &Neighborhood<D>,
+    i: usize,
+    re: f64,
+    l0: f64,
+    profile: &HalfSpaceProfile,
+    surface: &[bool],
+) -> Option<f64> {
+    let mut towards = crate::dim::Vector::<D>::zeros();
+    let mut weights = 0.0;
+    nb.visit(i, re, |q| {
+        if surface[q.j] && q.j != i {
+            let w = weight(q.r2.sqrt(), re);
+            towards += q.rel * w;
+            weights += w;
+        }
+    });
+    if weights <= 0.0 {
+        return None;
+    }
+    let depth = 0.5 * l0 + towards.norm() / weights;
+    Some(profile.fraction(depth))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dim::Vector;
+    use crate::mps::neighborhood::FreeParticles;
+
+    /// A half lattice of spacing 1 under a flat surface turned by `angle`:
+    /// rows `y ≤ 0` in the turned frame, the top row flagged.
+    fn half_lattice(angle: f64) -> (FreeParticles<2>, Vec<bool>, Vec<usize>) {
+        let (c, s) = (angle.cos(), angle.sin());
+        let mut pos = Vec::new();
+        let mut flags = Vec::new();
+        let mut rows = Vec::new();
+        for k in 0..12 {
+            for m in -12..=12 {
+                let (x, y) = (m as f64, -(k as f64));
+                pos.push(Vector::<2>::new(c * x - s * y, s * x + c * y));
+                flags.push(k == 0);
+                rows.push(k);
+            }
+        }
+        let reach = Vector::<2>::repeat(40.0);
+        (FreeParticles::new(pos, -reach, reach, 1.6), flags, rows)
+    }
+
+    /// On the exact lattice the target is the lattice's own number density
+    /// row by row, to the profile's 0.6 % agreement with the lattice
+    /// (module doc), so the density part sees no deficit in the band; and
+    /// `n0` from the fourth row down, where the support is whole.
+    #[test]
+    fn the_target_matches_the_lattice_rows_below_a_flat_surface() {
+        let re = 3.1;
+        let profile = HalfSpaceProfile::new::<2>(1.0, re).expect("2D profile");
+        for angle in [0.0, 0.35] {
+            let (fp, flags, rows) = half_lattice(angle);
+            let nb = fp.neighborhood();
+            let n0 = crate::kernel::KernelConstants::from_lattice::<2>(1.0, re).n0;
+            let targets = depth_targets(&nb, re, 1.0, n0, &profile, &flags, flags.len());
+            // Centre column, away from the lattice's side and bottom edges.
+            for (i, &k) in rows.iter().enumerate() {
+                let x = fp.pos[i].dot(&Vector::<2>::new(angle.cos(), angle.sin()));
+                if x.abs() > 0.5 || k == 0 || k > 7 {
+                    continue;
+                }
+                let n = crate::mps::operators::number_density(&nb, i, re).0;
+                let err = (targets[i] - n).abs() / n0;
+                assert!(
+                    err < 0.006,
+                    "angle {angle} row {k}: target {} n {n}",
+                    targets[i]
+                );
+                if k >= 4 {
+                    assert_eq!(targets[i], n0, "row {k} is out of the surface's reach");
+                }
+            }
+        }
+    }
+}
