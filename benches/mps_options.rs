@@ -66,6 +66,8 @@ const VARIANTS: &[(&str, &[&str])] = &[
         "+ surface_shifting=10",
         &["mps.shifting=10.0", "mps.surface_shifting=10.0"],
     ),
+    // One more neighbour walk per step for the flagged neighbours' offsets.
+    ("depth_target", &["mps.depth_target=true"]),
 ];
 
 struct Row {
