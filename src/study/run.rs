@@ -288,23 +288,11 @@ fn measure(
             };
             let signal = fit::gauge_signal(&read(gauges)?, &read(opposite)?)?;
             let (t, x) = metrics::window(time, &signal, from, to);
-            let f = fit::fit_oscillation(&t, &x)?;
-            let mut v = vec![f.period(), f.period_se()];
-            if let Some(target) = target {
-                v.push(f.period() / target - 1.0);
-            }
-            v.extend([f.decay_per_period(), f.decay_per_period_se()]);
-            v
+            fit_values(&fit::fit_oscillation(&t, &x)?, *target)
         }
         MetricSpec::EnergyDecayFit { probe, target, .. } => {
             let (t, k) = series(probe)?;
-            let f = fit::fit_energy(&t, &k)?;
-            let mut v = vec![f.period(), f.period_se()];
-            if let Some(target) = target {
-                v.push(f.period() / target - 1.0);
-            }
-            v.extend([f.decay_per_period(), f.decay_per_period_se()]);
-            v
+            fit_values(&fit::fit_energy(&t, &k)?, *target)
         }
         MetricSpec::Hydrostatic { probe, .. } => {
             let (_, p) = series(probe)?;
@@ -324,6 +312,17 @@ fn measure(
         MetricSpec::Steps => vec![summary.steps as f64],
         MetricSpec::PpeIterations => vec![summary.mean_ppe_iterations],
     })
+}
+
+/// A fit's columns in `MetricSpec::fit_columns` order: period and its
+/// error, the period error against `target` if given, decay and its error.
+fn fit_values(f: &fit::DampedFit, target: Option<f64>) -> Vec<f64> {
+    let mut v = vec![f.period(), f.period_se()];
+    if let Some(target) = target {
+        v.push(f.period() / target - 1.0);
+    }
+    v.extend([f.decay_per_period(), f.decay_per_period_se()]);
+    v
 }
 
 #[cfg(test)]

@@ -134,6 +134,23 @@ pub enum MetricSpec {
     PpeIterations,
 }
 
+/// The columns of a fitted period and decay named `n`:
+/// `<prefix>_period_<n>`, `<prefix>_period_se_<n>`, with a target
+/// `<prefix>_period_error_<n>`, then `<prefix>_decay_<n>` and
+/// `<prefix>_decay_se_<n>`.
+fn fit_columns(prefix: &str, n: &str, with_target: bool) -> Vec<String> {
+    let mut c = vec![
+        format!("{prefix}_period_{n}"),
+        format!("{prefix}_period_se_{n}"),
+    ];
+    if with_target {
+        c.push(format!("{prefix}_period_error_{n}"));
+    }
+    c.push(format!("{prefix}_decay_{n}"));
+    c.push(format!("{prefix}_decay_se_{n}"));
+    c
+}
+
 impl MetricSpec {
     /// The columns this metric fills, in order.
     pub fn columns(&self) -> Vec<String> {
@@ -147,33 +164,14 @@ impl MetricSpec {
             }
             MetricSpec::Decay { gauge, .. } => vec![format!("decay_{gauge}")],
             MetricSpec::DecayFit { target, .. } => {
-                let n = self.fit_name();
-                let mut c = vec![format!("fit_period_{n}"), format!("fit_period_se_{n}")];
-                if target.is_some() {
-                    c.push(format!("fit_period_error_{n}"));
-                }
-                c.push(format!("fit_decay_{n}"));
-                c.push(format!("fit_decay_se_{n}"));
-                c
+                fit_columns("fit", self.fit_name(), target.is_some())
             }
             MetricSpec::EnergyDecayFit {
                 probe,
                 name,
                 target,
                 ..
-            } => {
-                let n = name.as_deref().unwrap_or(probe);
-                let mut c = vec![
-                    format!("energy_period_{n}"),
-                    format!("energy_period_se_{n}"),
-                ];
-                if target.is_some() {
-                    c.push(format!("energy_period_error_{n}"));
-                }
-                c.push(format!("energy_decay_{n}"));
-                c.push(format!("energy_decay_se_{n}"));
-                c
-            }
+            } => fit_columns("energy", name.as_deref().unwrap_or(probe), target.is_some()),
             MetricSpec::Hydrostatic { probe, .. } => ["p_mean_error", "p_rms_error", "p_rms_noise"]
                 .iter()
                 .map(|m| format!("{m}_{probe}"))
