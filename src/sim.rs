@@ -160,9 +160,11 @@ impl<const D: usize> Simulation<D> {
             remaining
         };
         // Thin plates: sides are those at the start of the step. Moving
-        // walls: placed at the step's end time, where x* is predicted.
+        // walls: placed where x* is, at the step's end time (Predictor) or
+        // its middle (Midpoint).
         self.state.begin_step();
-        self.state.move_walls(self.time + dt);
+        self.state
+            .move_walls(self.time + self.params.scheme.drift_before_solve() * dt);
         if let Some(j) = self.junction.as_mut() {
             let started = Instant::now();
             j.advance_markers(&mut self.state.markers, dt);

@@ -385,6 +385,18 @@ fn surface_shifting_needs_the_shifting() {
         &["mps.depth_target", "needs the mixed source"],
     );
     set_ok("depth_target_ok", &["mps.depth_target=true"]);
+    // The midpoint scheme's correction is the mixed source's.
+    set_fails(
+        "midpoint_density_source",
+        &["time.scheme=Midpoint", "mps.source=Density"],
+        &["time.scheme", "Midpoint needs the mixed source"],
+    );
+    set_fails(
+        "unknown_scheme",
+        &["time.scheme=Leapfrog"],
+        &["time.scheme", "Predictor", "Midpoint"],
+    );
+    set_ok("midpoint_ok", &["time.scheme=Midpoint"]);
 }
 
 #[test]

@@ -724,6 +724,13 @@ pub struct TimeSpec {
     /// the fluid height: the free-fall speed scale of the case.
     #[serde(default)]
     pub max_dt: Option<f64>,
+    /// Where the step solves the pressure: `Predictor` (Koshizuka & Oka,
+    /// at `xⁿ + Δt u*`; default) or `Midpoint` (at `xⁿ + Δt/2 u*`,
+    /// drift–kick–drift), which removes the predictor's wave damping of
+    /// `2π² Δt / T` per period (`mps::params::TimeScheme`). `Midpoint`
+    /// needs `mps.source` `Mixed` or `MixedRelaxation`.
+    #[serde(default)]
+    pub scheme: crate::mps::params::TimeScheme,
 }
 
 fn default_courant() -> f64 {

@@ -409,6 +409,24 @@ where
                 "needs the mixed source, whose density part it retargets: set mps.source to Mixed(gamma: 0.01) or MixedRelaxation(time: ...), or remove depth_target".to_string(),
             );
         }
+        if case.time.scheme == crate::mps::params::TimeScheme::Midpoint {
+            if !matches!(
+                m.source,
+                crate::mps::params::SourceTerm::Mixed { .. }
+                    | crate::mps::params::SourceTerm::MixedRelaxation { .. }
+            ) {
+                return field_err(
+                    "time.scheme",
+                    "Midpoint needs the mixed source: the density sources' correction assumes the full step's drift before the solve. Set mps.source to Mixed(gamma: 0.01) or MixedRelaxation(time: ...), or use scheme Predictor".to_string(),
+                );
+            }
+            if case.far_field.is_some() {
+                return field_err(
+                    "time.scheme",
+                    "Midpoint is not available with a far_field yet: the junction markers are advanced over the whole step before the solve. Use scheme Predictor".to_string(),
+                );
+            }
+        }
         if let Some(s) = &m.pressure_smoothing {
             if !(s.weight.is_finite() && s.weight > 0.0 && s.weight <= 1.0) {
                 return field_err(
@@ -673,6 +691,7 @@ where
                 } else {
                     None
                 },
+                scheme: case.time.scheme,
             },
             particles,
             markers,

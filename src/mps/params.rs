@@ -80,6 +80,44 @@ pub enum WallPressure {
     Hydrostatic,
 }
 
+/// Where in the step the pressure is solved (`time.scheme`).
+///
+/// The free surface's restoring force reaches the particles through the
+/// PPE, which sees the surface where the step has moved it before the
+/// solve. For a linear wave mode of frequency ω (net restoring
+/// acceleration `−ω² η`) with `h = ω Δt`, one step of each scheme maps
+/// `(η, u/ω)` by a matrix of determinant
+///
+/// - `Predictor`, the PPE at `x* = xⁿ + Δt u*`: `1 − h²`, so the amplitude
+///   falls by `1 − h²/2` per step and by `2π² Δt / T` per period `T`, a
+///   damping first order in the step (1.7 % per period per millisecond
+///   of step for the 1.18 s standing wave);
+/// - `Midpoint`, the PPE at `xⁿ + Δt/2 u*` and the other half drift with
+///   `uⁿ⁺¹` after it (drift–kick–drift, Störmer–Verlet): exactly 1, no
+///   damping, and second order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
+pub enum TimeScheme {
+    /// Koshizuka & Oka (1996): explicit step, `x* = xⁿ + Δt u*`, PPE and
+    /// correction at `x*`, `xⁿ⁺¹ = xⁿ + Δt uⁿ⁺¹`.
+    #[default]
+    Predictor,
+    /// `x* = xⁿ + Δt/2 u*`, PPE and correction at `x*`, then
+    /// `xⁿ⁺¹ = x* + Δt/2 uⁿ⁺¹`. Needs a source whose correction does not
+    /// assume the full-step drift: the mixed sources, whose velocity part
+    /// is `∇·uⁿ⁺¹ = 0` wherever it is taken.
+    Midpoint,
+}
+
+impl TimeScheme {
+    /// The part of the step's drift made before the pressure solve.
+    pub fn drift_before_solve(self) -> f64 {
+        match self {
+            TimeScheme::Predictor => 1.0,
+            TimeScheme::Midpoint => 0.5,
+        }
+    }
+}
+
 /// Everything the time step needs, in SI units.
 #[derive(Debug, Clone)]
 pub struct MpsParams<const D: usize> {
@@ -126,6 +164,8 @@ pub struct MpsParams<const D: usize> {
     /// The mixed source's density target by depth below the free surface
     /// (`mps::density_target`; `None`: `n0` everywhere).
     pub depth_target: Option<super::free_surface::HalfSpaceProfile>,
+    /// Where the pressure is solved in the step ([`TimeScheme`]).
+    pub scheme: TimeScheme,
 }
 
 impl<const D: usize> MpsParams<D> {

@@ -1,10 +1,12 @@
 //! One semi-implicit MPS time step (Koshizuka & Oka 1996) with mirror walls:
 //!
-//! 1. explicit: `u* = uⁿ + Δt (ν ∇²u + g)` at `xⁿ`, then `x* = xⁿ + Δt u*`;
+//! 1. explicit: `u* = uⁿ + Δt (ν ∇²u + g)` at `xⁿ`, then `x* = xⁿ + Δt u*`
+//!    (`time.scheme: Midpoint`: `x* = xⁿ + Δt/2 u*`, see `TimeScheme`);
 //! 2. optional collision model at `x*`;
 //! 3. number density `n*` and free-surface flags at `x*`;
 //! 4. PPE for `Pⁿ⁺¹` (warm-started from `Pⁿ`);
-//! 5. correction: `uⁿ⁺¹ = u* − Δt/ρ ∇P`, `xⁿ⁺¹ = x* − Δt²/ρ ∇P`.
+//! 5. correction: `uⁿ⁺¹ = u* − Δt/ρ ∇P`, `xⁿ⁺¹ = x* − Δt²/ρ ∇P`
+//!    (Midpoint: `xⁿ⁺¹ = x* + Δt/2 uⁿ⁺¹`).
 //!
 //! After each position update a particle found behind its mirror plane is
 //! put back (reflected across the plane, its wall-ward velocity removed) and
@@ -176,12 +178,15 @@ pub fn advance_with<const D: usize>(
     };
     state.particles.velocity = u_star;
     ex.vectors(comm, &mut state.particles.velocity);
+    // The drift before the solve: the whole step (Predictor) or half of it
+    // (Midpoint, the other half after the correction).
+    let drift = params.scheme.drift_before_solve() * dt;
     state
         .particles
         .position
         .par_iter_mut()
         .zip(state.particles.velocity.par_iter())
-        .for_each(|(x, u)| *x += u * dt);
+        .for_each(|(x, u)| *x += u * drift);
     clock.lap(&mut stats.times.explicit, &mut stats.waits.explicit);
 
     state.refresh_search();
@@ -190,7 +195,7 @@ pub fn advance_with<const D: usize>(
 
     // 2. Collisions at x*.
     if let Some(c) = params.collision {
-        collide(state, c.distance, c.restitution, dt, owned);
+        collide(state, c.distance, c.restitution, drift, owned);
         ex.vectors(comm, &mut state.particles.velocity);
         ex.vectors(comm, &mut state.particles.position);
         clock.lap(&mut stats.times.explicit, &mut stats.waits.explicit);
@@ -352,6 +357,9 @@ pub fn advance_with<const D: usize>(
             m
         }
     };
+    // Predictor: `xⁿ⁺¹ = x* + Δt δu = xⁿ + Δt uⁿ⁺¹`. Midpoint: the kick
+    // changes velocities only; the drift after it moves `x*` by `Δt/2 uⁿ⁺¹`.
+    let moved_by_kick = if drift < dt { 0.0 } else { dt };
     let velocity = &state.particles.velocity;
     let surface = &state.particles.free_surface;
     let pressure_change = |i: usize| {
@@ -371,7 +379,7 @@ pub fn advance_with<const D: usize>(
         // the step's memory peak.
         None => {
             let du = owned_walk(owned, total, Vector::<D>::zeros(), pressure_change);
-            apply_velocity_change(&mut state.particles, &du, dt);
+            apply_velocity_change(&mut state.particles, &du, moved_by_kick);
         }
         Some(shifting) => {
             let zero = Vector::<D>::zeros();
@@ -387,7 +395,7 @@ pub fn advance_with<const D: usize>(
                 })
                 .into_iter()
                 .unzip();
-            apply_velocity_change(&mut state.particles, &du, dt);
+            apply_velocity_change(&mut state.particles, &du, moved_by_kick);
             state
                 .particles
                 .position
@@ -395,6 +403,16 @@ pub fn advance_with<const D: usize>(
                 .zip(shift.par_iter())
                 .for_each(|(x, d)| *x += d);
         }
+    }
+    if drift < dt {
+        // Midpoint: the rest of the drift with the corrected velocity.
+        let rest = dt - drift;
+        state
+            .particles
+            .position
+            .par_iter_mut()
+            .zip(state.particles.velocity.par_iter())
+            .for_each(|(x, u)| *x += u * rest);
     }
     ex.vectors(comm, &mut state.particles.velocity);
     ex.vectors(comm, &mut state.particles.position);

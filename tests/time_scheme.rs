@@ -1,0 +1,84 @@
+//! The time scheme's damping of a free-surface wave (`time.scheme`,
+//! `mps::params::TimeScheme`), on the standing wave of
+//! `cases2d/standing_wave.ron` at L/l0 = 50 and the default Courant number.
+//!
+//! The predictor scheme solves the pressure with the surface already moved
+//! by `Δt u*`; for a wave mode that makes each step shrink the amplitude
+//! by `1 − (ωΔt)²/2`, a loss of `2π² Δt / T` per period (2.13 % here,
+//! Δt = 1.28 ms). The midpoint scheme (drift–kick–drift) has no such loss.
+//! Checks, by the energy fit (`study::fit::fit_energy`, 0.2–4.8 s):
+//! - the predictor's decay less the midpoint's is that analytic damping,
+//!   within 25 % (measured 2.08 %, −3 %; the two fits' standard errors,
+//!   0.18 and 0.04 %, make 25 % about three of them);
+//! - the midpoint scheme's wave still decays (a free wave cannot gain
+//!   energy), by less than the 1 % per period (measured
+//!   0.14 ± 0.04 %).
+//!
+//! Options: the still-water options with the surface test at 2.1 l0, the
+//! surface shift, the relaxed mixed source and the density target by
+//! depth, as in `studies/standing_wave_midpoint.ron`.
+
+mod common;
+use mpsbem::study::fit::fit_energy;
+use mpsbem::study::metrics::window;
+
+const OPTIONS: [&str; 11] = [
+    "spacing=0.02",
+    "time.end=4.8",
+    "mps.gradient=Corrected",
+    "mps.wall_pressure=Hydrostatic",
+    "mps.shifting=10.0",
+    "mps.collision.distance=0.5",
+    "mps.surface_radius=2.1",
+    "mps.surface_shifting=10.0",
+    "mps.source=MixedRelaxation(time: 0.064)",
+    "mps.depth_target=true",
+    "output.vtk=false",
+];
+
+/// The energy fit's decay per period and the run's largest time step.
+fn decay(scheme: &str) -> (f64, f64) {
+    let dir = common::tmp::TmpDir::new(&format!("time_scheme_{scheme}"));
+    let set = format!("time.scheme={scheme}");
+    let mut sets: Vec<&str> = OPTIONS.to_vec();
+    sets.push(&set);
+    let mut sim = common::sim2("cases2d/standing_wave.ron", &sets);
+    let dt = sim.dt();
+    sim.run(&dir, true).expect("the run completes");
+    let (names, rows) = mpsbem::output::read_csv(&dir.join("probes.csv")).unwrap();
+    let col = names.iter().position(|n| n == "kinetic").unwrap();
+    let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    let e: Vec<f64> = rows.iter().map(|r| r[col]).collect();
+    let (t, e) = window(&t, &e, 0.2, f64::INFINITY);
+    let fit = fit_energy(&t, &e).unwrap();
+    println!(
+        "{scheme}: dt {:.3} ms, period {:.4} s, decay per period {:.3} ± {:.3} %",
+        1e3 * dt,
+        fit.period(),
+        100.0 * fit.decay_per_period(),
+        100.0 * fit.decay_per_period_se()
+    );
+    (fit.decay_per_period(), dt)
+}
+
+#[test]
+fn the_midpoint_scheme_removes_the_predictors_wave_damping() {
+    let period = 1.1818;
+    let (predictor, dt) = decay("Predictor");
+    let (midpoint, dt_mid) = decay("Midpoint");
+    assert_eq!(dt, dt_mid, "both runs step at the case's largest step");
+    let analytic = 2.0 * std::f64::consts::PI.powi(2) * dt / period;
+    println!(
+        "predictor − midpoint {:.3} % per period, analytic predictor damping {:.3} %",
+        100.0 * (predictor - midpoint),
+        100.0 * analytic
+    );
+    assert!(
+        ((predictor - midpoint) / analytic - 1.0).abs() < 0.25,
+        "predictor {predictor}, midpoint {midpoint}: the difference is not 2π²Δt/T = {analytic} within 25 %"
+    );
+    assert!(
+        midpoint > 0.0 && midpoint < 0.01,
+        "midpoint decay per period {midpoint}"
+    );
+}
