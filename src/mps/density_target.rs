@@ -31,14 +31,16 @@
 //! the density grows, so a compressed band reads an excess and is pushed
 //! apart.
 //!
-//! Measured (`papers/smoothing_damping/`, `studies/standing_wave_depth_target.ron`):
-//! the standing wave's band is no longer squeezed, its period comes within
-//! 0.1 % of linear theory and its decay per period falls at first order
-//! under refinement (1.19 → 0.68 % at L/l0 = 100 → 200), where without it
-//! a growth of the wave cancels a time-step damping. Known limits, why it
-//! is opt-in: at L/l0 = 50 the surface band lifts off within 2 s, the
-//! decay at L/l0 = 100 and the default step is above 1 % per period, and
-//! the turned square tank churns more (`papers/near_wall_flow/`).
+//! Measured (`papers/smoothing_damping/`, `studies/standing_wave_depth_target.ron`,
+//! `studies/standing_wave_midpoint.ron`): the standing wave's band is no
+//! longer squeezed, its period comes within 0.2 % of linear theory and the
+//! growth of the wave that the squeeze drives is gone: with the midpoint
+//! time scheme the decay is 0.15–0.34 % per period at L/l0 = 50–200.
+//! Known limits, why it is opt-in: with `Mixed(gamma: 0.01)` the surface
+//! band lifts off at L/l0 = 50 within 2 s (`MixedRelaxation(time: 0.064)`
+//! holds it); the 3D slab wave fails from 1.8 s; the sub-surface zigzag
+//! still starts, at about 9.5 s at L/l0 = 100; and the turned square tank
+//! churns more (`papers/near_wall_flow/`).
 
 use super::free_surface::HalfSpaceProfile;
 use super::neighborhood::Neighborhood;
@@ -149,6 +151,41 @@ mod tests {
                     assert_eq!(targets[i], n0, "row {k} is out of the surface's reach");
                 }
             }
+        }
+    }
+
+    /// The same in 3D, on the cubic lattice under a flat surface (rows
+    /// `z ≤ 0`, the top one flagged), at the centre column.
+    #[test]
+    fn the_target_matches_the_lattice_rows_below_a_flat_surface_in_3d() {
+        let re = 3.1;
+        let profile = HalfSpaceProfile::new::<3>(1.0, re).expect("3D profile");
+        let mut pos = Vec::new();
+        let mut flags = Vec::new();
+        let mut rows = Vec::new();
+        for k in 0..10 {
+            for a in -8..=8 {
+                for b in -8..=8 {
+                    pos.push(Vector::<3>::new(a as f64, b as f64, -(k as f64)));
+                    flags.push(k == 0);
+                    rows.push((k, a == 0 && b == 0));
+                }
+            }
+        }
+        let reach = Vector::<3>::repeat(30.0);
+        let fp = FreeParticles::new(pos, -reach, reach, 1.6);
+        let nb = fp.neighborhood();
+        let n0 = crate::kernel::KernelConstants::from_lattice::<3>(1.0, re).n0;
+        let targets = depth_targets(&nb, re, 1.0, n0, &profile, &flags, flags.len());
+        for (i, &(k, centre)) in rows.iter().enumerate() {
+            if !centre || k == 0 || k > 6 {
+                continue;
+            }
+            let n = crate::mps::operators::number_density(&nb, i, re).0;
+            let err = (targets[i] - n).abs() / n0;
+            // Measured: 0.60 % in the first row below the top, 0.34 % in
+            // the second, exact below.
+            assert!(err < 0.0065, "row {k}: target {} n {n}", targets[i]);
         }
     }
 }
