@@ -17,14 +17,14 @@
 //! *positions* of the flagged surface particles, not from `n*_i` (a
 //! target taken from the particle's own density would cancel the term):
 //!
-//! `d_i = l0/2 + n̂_i · Σ_s w_is r_is / Σ_s w_is`
+//! `d_i = l0/2 + |Σ_s w_is r_is| / Σ_s w_is`
 //!
-//! over the flagged neighbours `s` within `re` (their mirrors included),
-//! with `n̂_i = −M_i/|M_i|`, `M_i = Σ_j w_ij r_ij` over every neighbour
-//! (mirrors in, so a wall is not read as a surface). The `l0/2` is the
-//! distance from the top row's centres to the water's edge, where `f`
-//! places the surface. A particle with no flagged neighbour within `re`
-//! keeps `n0`.
+//! over the flagged neighbours `s` within `re` (their mirrors included, so
+//! a wall is not read as a surface): the distance to their weighted
+//! centre, which lies straight above the particle under a flat surface.
+//! The `l0/2` is the distance from the top row's centres to the water's
+//! edge, where `f` places the surface. A particle with no flagged
+//! neighbour within `re` keeps `n0`.
 //!
 //! The restoring force is unchanged where the band is compressed: the
 //! depth shrinks with the band, the target with it, but more slowly than
@@ -36,11 +36,17 @@
 //! longer squeezed, its period comes within 0.2 % of linear theory and the
 //! growth of the wave that the squeeze drives is gone: with the midpoint
 //! time scheme the decay is 0.15–0.34 % per period at L/l0 = 50–200.
+//! The level matters at the half-per-cent level: a target from the
+//! aligned lattice's own rows (0.3–0.6 % above this profile) turned the
+//! L/l0 = 50 wave's decay into a growth of 1.8 % per period, so the small
+//! decays are a balance, not a converged property.
 //! Known limits, why it is opt-in: with `Mixed(gamma: 0.01)` the surface
 //! band lifts off at L/l0 = 50 within 2 s (`MixedRelaxation(time: 0.064)`
-//! holds it); the 3D slab wave fails from 1.8 s; the sub-surface zigzag
-//! still starts, at about 9.5 s at L/l0 = 100; and the turned square tank
-//! churns more (`papers/near_wall_flow/`).
+//! holds it); the sub-surface zigzag still starts, at about 9.5 s at
+//! L/l0 = 100; the turned square tank churns more
+//! (`papers/near_wall_flow/`); and the 3D slab wave fails from about
+//! 1.8 s: its top row lifts off the band while the rows below pair up,
+//! a mode neither part of the mixed source sees to first order.
 
 use super::free_surface::HalfSpaceProfile;
 use super::neighborhood::Neighborhood;
@@ -70,8 +76,7 @@ pub fn depth_targets<const D: usize>(
         .collect()
 }
 
-/// `f(d_i)` of particle `i`, or `None` without a flagged neighbour or a
-/// normal.
+/// `f(d_i)` of particle `i`, or `None` without a flagged neighbour.
 fn target<const D: usize>(
     nb: &Neighborhood<D>,
     i: usize,
@@ -186,6 +191,39 @@ mod tests {
             // Measured: 0.60 % in the first row below the top, 0.34 % in
             // the second, exact below.
             assert!(err < 0.0065, "row {k}: target {} n {n}", targets[i]);
+        }
+    }
+
+    /// The restoring sign: with the top row moved down by 0.1 l0 (a
+    /// squeezed band) the second row reads more than its target, so the
+    /// density part pushes the rows apart; moved up (a band lifting off) it
+    /// reads less, and pulls them together.
+    #[test]
+    fn a_squeezed_band_reads_an_excess_and_a_lifted_one_a_deficit() {
+        let re = 3.1;
+        let profile = HalfSpaceProfile::new::<2>(1.0, re).expect("2D profile");
+        let n0 = crate::kernel::KernelConstants::from_lattice::<2>(1.0, re).n0;
+        for (shift, sign) in [(-0.1, 1.0), (0.1, -1.0)] {
+            let (lattice, flags, rows) = half_lattice(0.0);
+            let mut pos = lattice.pos;
+            for (x, &k) in pos.iter_mut().zip(&rows) {
+                if k == 0 {
+                    x[1] += shift;
+                }
+            }
+            let reach = Vector::<2>::repeat(40.0);
+            let fp = FreeParticles::new(pos, -reach, reach, 1.6);
+            let nb = fp.neighborhood();
+            let targets = depth_targets(&nb, re, 1.0, n0, &profile, &flags, flags.len());
+            let i = (0..rows.len())
+                .find(|&i| rows[i] == 1 && fp.pos[i][0].abs() < 0.5)
+                .expect("the second row's centre particle");
+            let n = crate::mps::operators::number_density(&nb, i, re).0;
+            assert!(
+                sign * (n - targets[i]) > 1e-3 * n0,
+                "top row moved by {shift}: n {n}, target {}",
+                targets[i]
+            );
         }
     }
 }
