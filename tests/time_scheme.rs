@@ -17,20 +17,18 @@
 //! Options: the still-water options with the surface test at 2.1 l0, the
 //! surface shift, the relaxed mixed source and the density target by
 //! depth, as in `studies/standing_wave_midpoint.ron`.
+//!
+//! And the 3D slab's surface band, which holds with that scheme and target
+//! only with a stiffer density part (`studies/standing_wave_3d_midpoint_stiff.ron`).
 
 mod common;
 use mpsbem::study::fit::fit_energy;
 use mpsbem::study::metrics::window;
 
-const OPTIONS: [&str; 11] = [
+/// The case's own options besides the still-water and surface ones.
+const OPTIONS: [&str; 5] = [
     "spacing=0.02",
     "time.end=4.8",
-    "mps.gradient=Corrected",
-    "mps.wall_pressure=Hydrostatic",
-    "mps.shifting=10.0",
-    "mps.collision.distance=0.5",
-    "mps.surface_radius=2.1",
-    "mps.surface_shifting=10.0",
     "mps.source=MixedRelaxation(time: 0.064)",
     "mps.depth_target=true",
     "output.vtk=false",
@@ -41,6 +39,8 @@ fn decay(scheme: &str) -> (f64, f64) {
     let dir = common::tmp::TmpDir::new(&format!("time_scheme_{scheme}"));
     let set = format!("time.scheme={scheme}");
     let mut sets: Vec<&str> = OPTIONS.to_vec();
+    sets.extend(common::STILL_WATER_OPTIONS);
+    sets.extend(common::WAVE_SURFACE_OPTIONS);
     sets.push(&set);
     let mut sim = common::sim2("cases2d/standing_wave.ron", &sets);
     let dt = sim.dt();
@@ -80,5 +80,43 @@ fn the_midpoint_scheme_removes_the_predictors_wave_damping() {
     assert!(
         midpoint > 0.0 && midpoint < 0.01,
         "midpoint decay per period {midpoint}"
+    );
+}
+
+/// The 3D slab (`cases3d/standing_wave.ron`, L/l0 = 50) with the midpoint
+/// scheme and the density target keeps its surface band when the density
+/// part relaxes over 0.032 s (γ = Δt/time = 0.04): the largest speed over
+/// 1.5–2.5 s stays within 15 % of the wave's own over its first second
+/// (measured 0.060–0.061 m/s throughout 6 s). With the 0.064 s of the 2D
+/// runs the slab's top row lifts off the band from 1.2 s and the largest
+/// speed leaves the wave's at 1.8 s: 0.076 m/s, then 0.13 at 2.1 s and
+/// 0.24 at 2.3 s (`papers/smoothing_damping/`, "The time step's damping").
+#[test]
+fn the_3d_slab_keeps_its_surface_band_with_the_stiffer_relaxation() {
+    let dir = common::tmp::TmpDir::new("time_scheme_3d");
+    let mut sets: Vec<&str> = vec![
+        "time.end=2.5",
+        "time.scheme=Midpoint",
+        "mps.source=MixedRelaxation(time: 0.032)",
+        "mps.depth_target=true",
+        "output.vtk=false",
+    ];
+    sets.extend(common::STILL_WATER_OPTIONS);
+    sets.extend(common::WAVE_SURFACE_OPTIONS);
+    let mut sim = common::sim3("cases3d/standing_wave.ron", &sets);
+    sim.run(&dir, true).expect("the run completes");
+    let (names, rows) = mpsbem::output::read_csv(&dir.join("probes.csv")).unwrap();
+    let col = names.iter().position(|n| n == "max_speed").unwrap();
+    let largest = |from: f64, to: f64| {
+        rows.iter()
+            .filter(|r| r[0] > from && r[0] <= to)
+            .map(|r| r[col])
+            .fold(0.0, f64::max)
+    };
+    let (wave, late) = (largest(0.0, 1.0), largest(1.5, 2.5));
+    println!("largest speed: {wave:.4} m/s over 0–1 s, {late:.4} m/s over 1.5–2.5 s");
+    assert!(
+        late < 1.15 * wave,
+        "the surface band is lost: {late} m/s over 1.5–2.5 s against the wave's {wave}"
     );
 }

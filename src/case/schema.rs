@@ -580,10 +580,13 @@ pub struct MpsSpec {
     /// the number density of a particle at its depth below a flat surface
     /// (`f(d) n0`, the depth from the flagged neighbours' positions,
     /// `mps::density_target`) instead of `n0`, so the surface band is not
-    /// squeezed. Default false. Needs `Mixed` or `MixedRelaxation`. With it
-    /// the standing wave's period is within 0.1 % and its decay falls at
-    /// first order under refinement (1.19 → 0.68 % per period at L/l0 =
-    /// 100 → 200); but at L/l0 = 50 its band lifts off within 2 s
+    /// squeezed. Default false. Needs `Mixed` or `MixedRelaxation`. With
+    /// `time.scheme: Midpoint` and `MixedRelaxation(time: 0.032)` the
+    /// standing wave decays −0.04, 0.64 and −0.05 % per period at L/l0 =
+    /// 50, 100, 200 with its period within 0.25 %, and the 3D slab runs
+    /// within 0.7 % of 2D (growing 0.7 % per period); with `time: 0.064`
+    /// the 3D slab's surface band lifts off from 1.2 s, and with
+    /// `Mixed(gamma: 0.01)` the 2D band at L/l0 = 50 within 2 s
     /// (`papers/smoothing_damping/`).
     pub depth_target: bool,
     /// Spatial smoothing of the PPE pressure before the pressure gradient

@@ -35,7 +35,8 @@
 //! `studies/standing_wave_midpoint.ron`): the standing wave's band is no
 //! longer squeezed, its period comes within 0.2 % of linear theory and the
 //! growth of the wave that the squeeze drives is gone: with the midpoint
-//! time scheme the decay is 0.15–0.34 % per period at L/l0 = 50–200.
+//! time scheme the decay is 0.15–0.34 % per period at L/l0 = 50–200
+//! (relaxation time 0.064 s; −0.05 to 0.66 % with 0.032 s).
 //! The level matters at the half-per-cent level: a target from the
 //! aligned lattice's own rows (0.3–0.6 % above this profile) turned the
 //! L/l0 = 50 wave's decay into a growth of 1.8 % per period, so the small
@@ -44,9 +45,11 @@
 //! band lifts off at L/l0 = 50 within 2 s (`MixedRelaxation(time: 0.064)`
 //! holds it); the sub-surface zigzag still starts, at about 9.5 s at
 //! L/l0 = 100; the turned square tank churns more
-//! (`papers/near_wall_flow/`); and the 3D slab wave fails from about
-//! 1.8 s: its top row lifts off the band while the rows below pair up,
-//! a mode neither part of the mixed source sees to first order.
+//! (`papers/near_wall_flow/`); and with `MixedRelaxation(time: 0.064)`
+//! the 3D slab wave fails from about 1.8 s: its top row lifts off the
+//! band while the rows below pair up, a mode neither part of the mixed
+//! source sees to first order. A stiffer density part (`time: 0.032`)
+//! holds the band; the 3D wave then grows 0.7 % per period.
 
 use super::free_surface::HalfSpaceProfile;
 use super::neighborhood::Neighborhood;

@@ -19,6 +19,12 @@ pub const STILL_WATER_OPTIONS: &[&str] = &[
     "mps.collision.distance=0.5",
 ];
 
+/// The standing wave's surface options on top of the still-water ones:
+/// the free-surface test at 2.1 l0 and the surface row shifted along the
+/// surface (why: `papers/smoothing_damping/`, "The free-surface test at
+/// 2.1 l0 keeps the wave" and "The surface row shifted along the surface").
+pub const WAVE_SURFACE_OPTIONS: &[&str] = &["mps.surface_radius=2.1", "mps.surface_shifting=10.0"];
+
 /// Path of a file in the repository.
 pub fn repo(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
