@@ -32,14 +32,8 @@ fn the_surface_row_stays_ordered_for_twelve_periods() {
         ],
     );
     sim.run(&dir, true).expect("the run completes");
-    let (names, rows) = mpsbem::output::read_csv(&dir.join("probes.csv")).expect("probes");
-    let speed = names.iter().position(|n| n == "max_speed").expect("probe");
-    let largest = |from: f64, to: f64| {
-        rows.iter()
-            .filter(|r| r[0] > from && r[0] <= to)
-            .map(|r| r[speed])
-            .fold(0.0f64, f64::max)
-    };
+    let (t, speed) = common::probe_series(&dir, "max_speed");
+    let largest = |from: f64, to: f64| common::largest_in(&t, &speed, from, to);
     let (wave, late) = (largest(0.5, 5.0), largest(10.0, 14.0));
     println!("largest speed: {wave:.4} m/s over 0.5-5 s, {late:.4} m/s over 10-14 s");
     // The wave's own orbital speed at the surface, a ω coth(k h) ≈ 0.058

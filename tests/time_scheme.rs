@@ -45,10 +45,7 @@ fn decay(scheme: &str) -> (f64, f64) {
     let mut sim = common::sim2("cases2d/standing_wave.ron", &sets);
     let dt = sim.dt();
     sim.run(&dir, true).expect("the run completes");
-    let (names, rows) = mpsbem::output::read_csv(&dir.join("probes.csv")).unwrap();
-    let col = names.iter().position(|n| n == "kinetic").unwrap();
-    let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
-    let e: Vec<f64> = rows.iter().map(|r| r[col]).collect();
+    let (t, e) = common::probe_series(&dir, "kinetic");
     let (t, e) = window(&t, &e, 0.2, f64::INFINITY);
     let fit = fit_energy(&t, &e).unwrap();
     println!(
@@ -105,14 +102,8 @@ fn the_3d_slab_keeps_its_surface_band_with_the_stiffer_relaxation() {
     sets.extend(common::WAVE_SURFACE_OPTIONS);
     let mut sim = common::sim3("cases3d/standing_wave.ron", &sets);
     sim.run(&dir, true).expect("the run completes");
-    let (names, rows) = mpsbem::output::read_csv(&dir.join("probes.csv")).unwrap();
-    let col = names.iter().position(|n| n == "max_speed").unwrap();
-    let largest = |from: f64, to: f64| {
-        rows.iter()
-            .filter(|r| r[0] > from && r[0] <= to)
-            .map(|r| r[col])
-            .fold(0.0, f64::max)
-    };
+    let (t, speed) = common::probe_series(&dir, "max_speed");
+    let largest = |from: f64, to: f64| common::largest_in(&t, &speed, from, to);
     let (wave, late) = (largest(0.0, 1.0), largest(1.5, 2.5));
     println!("largest speed: {wave:.4} m/s over 0–1 s, {late:.4} m/s over 1.5–2.5 s");
     assert!(

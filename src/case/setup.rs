@@ -397,24 +397,14 @@ where
                 );
             }
         }
-        if m.depth_target
-            && !matches!(
-                m.source,
-                crate::mps::params::SourceTerm::Mixed { .. }
-                    | crate::mps::params::SourceTerm::MixedRelaxation { .. }
-            )
-        {
+        if m.depth_target && !m.source.is_mixed() {
             return field_err(
                 "mps.depth_target",
                 "needs the mixed source, whose density part it retargets: set mps.source to Mixed(gamma: 0.01) or MixedRelaxation(time: ...), or remove depth_target".to_string(),
             );
         }
         if case.time.scheme == crate::mps::params::TimeScheme::Midpoint {
-            if !matches!(
-                m.source,
-                crate::mps::params::SourceTerm::Mixed { .. }
-                    | crate::mps::params::SourceTerm::MixedRelaxation { .. }
-            ) {
+            if !m.source.is_mixed() {
                 return field_err(
                     "time.scheme",
                     "Midpoint needs the mixed source: the density sources' correction assumes the full step's drift before the solve. Set mps.source to Mixed(gamma: 0.01) or MixedRelaxation(time: ...), or use scheme Predictor".to_string(),

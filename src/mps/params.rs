@@ -57,6 +57,16 @@ pub enum SourceTerm {
 }
 
 impl SourceTerm {
+    /// `Mixed` or `MixedRelaxation`: a velocity-divergence part plus a
+    /// density part (what `mps.depth_target` and `time.scheme: Midpoint`
+    /// need).
+    pub fn is_mixed(&self) -> bool {
+        matches!(
+            self,
+            SourceTerm::Mixed { .. } | SourceTerm::MixedRelaxation { .. }
+        )
+    }
+
     /// The density part's weight γ of the mixed sources at step `dt`
     /// (`MixedRelaxation`: `min(dt / time, 1)`); `None` for the others.
     pub fn mixed_gamma(&self, dt: f64) -> Option<f64> {

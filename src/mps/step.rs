@@ -181,12 +181,7 @@ pub fn advance_with<const D: usize>(
     // The drift before the solve: the whole step (Predictor) or half of it
     // (Midpoint, the other half after the correction).
     let drift = params.scheme.drift_before_solve() * dt;
-    state
-        .particles
-        .position
-        .par_iter_mut()
-        .zip(state.particles.velocity.par_iter())
-        .for_each(|(x, u)| *x += u * drift);
+    drift_positions(&mut state.particles, drift);
     clock.lap(&mut stats.times.explicit, &mut stats.waits.explicit);
 
     state.refresh_search();
@@ -406,13 +401,7 @@ pub fn advance_with<const D: usize>(
     }
     if drift < dt {
         // Midpoint: the rest of the drift with the corrected velocity.
-        let rest = dt - drift;
-        state
-            .particles
-            .position
-            .par_iter_mut()
-            .zip(state.particles.velocity.par_iter())
-            .for_each(|(x, u)| *x += u * rest);
+        drift_positions(&mut state.particles, dt - drift);
     }
     ex.vectors(comm, &mut state.particles.velocity);
     ex.vectors(comm, &mut state.particles.position);
@@ -546,6 +535,15 @@ fn keep_inside_walls<const D: usize>(
             hit
         })
         .sum()
+}
+
+/// Moves every particle by `by` times its velocity.
+fn drift_positions<const D: usize>(parts: &mut crate::particles::Particles<D>, by: f64) {
+    parts
+        .position
+        .par_iter_mut()
+        .zip(parts.velocity.par_iter())
+        .for_each(|(x, u)| *x += u * by);
 }
 
 /// `u += Δu`, `x += Δu Δt`: a velocity change applied over the step.

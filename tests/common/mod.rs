@@ -70,3 +70,22 @@ pub fn fluid_top<const D: usize>(p: &mpsbem::particles::Particles<D>) -> f64 {
         .map(|x| x[D - 1])
         .fold(f64::NEG_INFINITY, f64::max)
 }
+
+/// A probe's column of `DIR/probes.csv` with the time column: `(t, values)`.
+pub fn probe_series(dir: &std::path::Path, probe: &str) -> (Vec<f64>, Vec<f64>) {
+    let (names, rows) = mpsbem::output::read_csv(&dir.join("probes.csv")).expect("probes.csv");
+    let col = names
+        .iter()
+        .position(|n| n == probe)
+        .unwrap_or_else(|| panic!("no probe {probe} in probes.csv"));
+    rows.iter().map(|r| (r[0], r[col])).unzip()
+}
+
+/// The largest of `values` at times in `(from, to]` (0 if none).
+pub fn largest_in(t: &[f64], values: &[f64], from: f64, to: f64) -> f64 {
+    t.iter()
+        .zip(values)
+        .filter(|(&s, _)| s > from && s <= to)
+        .map(|(_, &v)| v)
+        .fold(0.0, f64::max)
+}
