@@ -123,6 +123,21 @@ impl<const D: usize> FreeParticles<D> {
         FreeParticles { pos, grid, frames }
     }
 
+    /// Gives every particle within `reach` of `plane` (on either side)
+    /// that plane as its one mirror frame: a straight wall.
+    pub fn with_wall(mut self, plane: crate::boundary::Plane<D>, reach: f64) -> Self {
+        let near: Vec<u32> = (0..self.pos.len() as u32).collect();
+        let counts: Vec<u8> = self
+            .pos
+            .iter()
+            .map(|x| u8::from(plane.distance(x).abs() < reach))
+            .collect();
+        let planes = vec![plane; counts.iter().filter(|&&c| c == 1).count()];
+        self.frames
+            .rebuild(self.pos.len(), &near, vec![(planes, counts)]);
+        self
+    }
+
     pub fn neighborhood(&self) -> Neighborhood<'_, D> {
         Neighborhood {
             grid: &self.grid,

@@ -105,10 +105,20 @@ pub struct Concentration<const D: usize> {
     /// `∇C_s,i` over the surface neighbours only (zero unless `i` is a
     /// surface particle and the surface shift is on).
     pub surface_gradient: Vector<D>,
-    /// `Σ W r_ij r_ijᵀ` over the surface neighbours: its eigenvector of
-    /// least eigenvalue is the normal of the surface row through `i`.
+    /// `Σ W r_ij r_ijᵀ` over the real surface neighbours (no images): its
+    /// eigenvector of least eigenvalue is the normal of the surface row
+    /// through `i`.
     pub surface_moment: Matrix<D>,
 }
+
+/// The surface shift acts only where the real surface neighbours form a
+/// row (a plane in 3D): the least eigenvalue of their second moment at
+/// most this fraction of the mean of the others. A flat row has 0, the
+/// standing wave's rows ≈ 0.01; a flagged band two rows deep (along a
+/// wall that leans over the water, or where a splash lands) has ≈ 0.6,
+/// and there the least eigenvector is no normal at all: shifting along
+/// its "tangent" lifted particles out of the water.
+const ROW_FLATNESS: f64 = 0.2;
 
 /// Shifting constants for one lattice spacing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -185,7 +195,12 @@ impl Shifting {
                 g -= dg;
                 if on_surface && surface[q.j] {
                     gs -= dg;
-                    moment += q.rel * q.rel.transpose() * w;
+                    // The row's own shape: images continue the row only
+                    // at a wall normal to it; at any other wall they fold
+                    // it into a V and tilt the normal toward the wall.
+                    if q.image == 0 {
+                        moment += q.rel * q.rel.transpose() * w;
+                    }
                 }
                 let uj = q.velocity(frame, velocity);
                 mean_u += uj * w;
@@ -219,6 +234,11 @@ impl Shifting {
             match self.surface_coefficient {
                 Some(a) => {
                     let n = row_normal(&c.surface_moment, &c.gradient);
+                    let least = n.dot(&(c.surface_moment * n));
+                    let others = (c.surface_moment.trace() - least) / (D - 1) as f64;
+                    if least > ROW_FLATNESS * others {
+                        return Vector::<D>::zeros();
+                    }
                     let t = c.surface_gradient - n * c.surface_gradient.dot(&n);
                     -t * (a * l0 * c.relative_speed * dt)
                 }
@@ -338,6 +358,97 @@ mod tests {
             assert!(next[1].abs() < 1e-12, "along the row: {next:?}");
             let off = shift_in_half_lattice(None, angle, (0, 0.3), 0);
             assert_eq!(off, Vector::<2>::zeros());
+        }
+    }
+
+    /// A flat surface row (y = 0, spacing 1) ending at a wall turned 20°
+    /// from the vertical, leaning out over the water like the side of a
+    /// turned square tank, `gap` spacings from the end particle (at the
+    /// origin; the rest of the lattice is cut at half a spacing). Returns the end particle's shift when it
+    /// moves at unit speed and the rest are at rest.
+    fn shift_at_leaning_wall(gap: f64) -> Vector<2> {
+        let (sin, cos) = 20f64.to_radians().sin_cos();
+        // Normal into the water (right of the wall, and up: the wall leans
+        // out above the row).
+        let normal = Vector::<2>::new(cos, sin);
+        let point = Vector::<2>::new(-gap / cos, 0.0);
+        let mut pos = Vec::new();
+        let mut surface = Vec::new();
+        for b in (-9..=0).rev() {
+            for a in -12..=12 {
+                let x = Vector::<2>::new(a as f64, b as f64);
+                if x.norm() == 0.0 || (x - point).dot(&normal) >= 0.5 {
+                    pos.push(x);
+                    surface.push(b == 0);
+                }
+            }
+        }
+        let end = pos
+            .iter()
+            .position(|x| x.norm() == 0.0)
+            .expect("the end particle is kept");
+        assert!(
+            pos.iter().all(|x| x[1] < 0.0 || x[0] >= 0.0),
+            "it ends the row"
+        );
+        let mut velocity = vec![Vector::<2>::zeros(); pos.len()];
+        velocity[end] = Vector::<2>::new(1.0, 0.0);
+        let plane = crate::boundary::Plane {
+            point,
+            normal,
+            velocity: Vector::<2>::zeros(),
+            acceleration: Vector::<2>::zeros(),
+            slip: crate::boundary::Slip::FreeSlip,
+        };
+        let free = FreeParticles::new(
+            pos,
+            Vector::<2>::new(-20.0, -20.0),
+            Vector::<2>::new(20.0, 20.0),
+            2.0,
+        )
+        .with_wall(plane, 4.0);
+        let nb = free.neighborhood();
+        let shifting = Shifting::new::<2>(10.0, Some(10.0), 1.0);
+        shifting.shift(
+            shifting.concentration(&nb, end, &velocity, &surface),
+            1e-3,
+            1.0,
+            true,
+        )
+    }
+
+    /// At a wall that is not normal to the surface, the images of the
+    /// surface row do not continue the row but fold it into a V (here at
+    /// 140°); taken into the second moment they tilted the row normal
+    /// toward the wall, and the end particle was shifted up out of the
+    /// water (in the 20°-turned square tank, by a spacing in 0.02 s while
+    /// it fell at 1 m/s). The row's normal comes from the real surface
+    /// neighbours only, so the shift stays along the row (horizontal), at
+    /// any distance from the wall; the images still space the end particle
+    /// from the wall: it is pushed away closer than 0.4 spacings and toward
+    /// the wall from 0.5 on (the balance is near 0.48, where the aligned
+    /// lattice's half spacing would be 0.5).
+    #[test]
+    fn the_surface_shift_stays_along_the_row_at_a_leaning_wall() {
+        for gap in [0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2] {
+            let d = shift_at_leaning_wall(gap);
+            assert!(d.norm() > 1e-8, "gap {gap}: some shift {d:?}");
+            assert!(
+                d[1].abs() < 1e-12 * d.norm(),
+                "gap {gap}: along the row {d:?}"
+            );
+        }
+        for close in [0.3, 0.4] {
+            assert!(
+                shift_at_leaning_wall(close)[0] > 0.0,
+                "{close}: away from the wall"
+            );
+        }
+        for far in [0.5, 0.6, 1.0] {
+            assert!(
+                shift_at_leaning_wall(far)[0] < 0.0,
+                "{far}: toward the wall"
+            );
         }
     }
 
