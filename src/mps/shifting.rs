@@ -43,11 +43,16 @@
 //! particles (and their images), normalised by the sum over one lattice
 //! row (plane in 3D): along a flat surface row `∇C_s` is tangential
 //! already and measures exactly the uneven spacing, so the projection on
-//! the plane normal to the row, `n̂` (the least eigenvector of the surface
-//! neighbours' second moment, `row_normal`), removes only the small
-//! part from the row's own curvature:
+//! the plane normal to the row, `n̂` (the least eigenvector of the real
+//! surface neighbours' second moment, `row_normal`), removes only the
+//! small part from the row's own curvature:
 //!
 //! `δr_i = −A_s l0 |u_i − ū_i| Δt (I − n̂n̂) ∇C_s,i`.
+//!
+//! The images space the row's end from a wall through `C_s` but stay out
+//! of the moment: at a wall not normal to the surface they fold the row
+//! into a V, and where the flagged particles are no row at all (a band
+//! two deep) there is no surface shift (`ROW_FLATNESS`).
 //!
 //! What this does not cure (`papers/smoothing_damping/`): a zigzag of the
 //! rows just below the surface, neighbours alternating up and down (wave
@@ -259,7 +264,7 @@ impl Shifting {
 }
 
 /// The unit normal of the surface row through a particle: the eigenvector
-/// of least eigenvalue of the surface neighbours' second moment `m`, by
+/// of least eigenvalue of the real surface neighbours' second moment `m`, by
 /// power iteration on `tr(m) I − m` (positive semi-definite, the same
 /// eigenvectors in reverse order) from `start` (`∇C`, near the normal
 /// already). Not `∇C` itself: a particle displaced along the row by δ

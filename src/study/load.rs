@@ -153,6 +153,16 @@ fn check_metrics(study: &Study, base: &Case) -> Result<(), (String, String)> {
                 };
                 return Err((path, format!("probe `{wanted}` is not a {kind} probe; add one to the case, e.g. {kind}(name: ...)")));
             }
+            if let MetricSpec::ValueAt { time, .. } = m {
+                if !(time.is_finite() && *time >= 0.0) {
+                    return Err((
+                        format!("metrics.{k}.time"),
+                        format!(
+                            "{time} is not a time of the run: give a time in seconds, 0 or more"
+                        ),
+                    ));
+                }
+            }
             let (from, to) = m.window();
             if !(from.is_finite() && from >= 0.0 && to > from) {
                 return Err((

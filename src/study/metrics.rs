@@ -10,7 +10,9 @@
 //!   separately, troughs), as the fractional amplitude loss per period;
 //! - [`pressure_error`]: mean error, RMS error and RMS noise of a pressure
 //!   signal against a reference, as fractions of a scale (ρ g H);
-//! - [`maximum`]: the largest value (spurious speed in still water).
+//! - [`maximum`]: the largest value (spurious speed in still water);
+//! - [`value_at`]: the value at one time, interpolated between samples
+//!   (a dam-break front at a given time).
 
 use anyhow::{bail, Result};
 
@@ -226,6 +228,24 @@ pub fn maximum(x: &[f64]) -> Result<f64> {
     Ok(x.iter().copied().fold(f64::NEG_INFINITY, f64::max))
 }
 
+/// `x` at time `at`, linearly interpolated between the two samples around
+/// it (finite samples only, as [`window`] keeps them): output times drift
+/// from the nominal ones by up to a step, so the nearest sample would add
+/// that drift to the value.
+pub fn value_at(t: &[f64], x: &[f64], at: f64) -> Result<f64> {
+    let (t, x) = window(t, x, f64::NEG_INFINITY, f64::INFINITY);
+    let Some(k) = t.windows(2).position(|w| w[0] <= at && at <= w[1]) else {
+        bail!(
+            "no samples around t = {at} s (the run's samples span {} to {} s)",
+            t.first().map_or(f64::NAN, |v| *v),
+            t.last().map_or(f64::NAN, |v| *v)
+        );
+    };
+    let (t0, t1) = (t[k], t[k + 1]);
+    let s = if t1 > t0 { (at - t0) / (t1 - t0) } else { 0.0 };
+    Ok(x[k] + s * (x[k + 1] - x[k]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -342,5 +362,19 @@ mod tests {
         assert_eq!(tw, vec![1.0, 3.0]);
         assert_eq!(maximum(&xw).unwrap(), 3.0);
         assert!(maximum(&[]).is_err());
+    }
+
+    /// Between samples the value is interpolated (a line is exact), on a
+    /// sample it is that sample, a dry (NaN) sample is stepped over, and
+    /// outside the samples it is an error.
+    #[test]
+    fn value_at_interpolates_between_samples() {
+        let t = [0.0, 0.1, 0.2, 0.3];
+        let x = [1.0, 1.5, f64::NAN, 2.5];
+        assert!((value_at(&t, &x, 0.05).unwrap() - 1.25).abs() < 1e-12);
+        assert_eq!(value_at(&t, &x, 0.1).unwrap(), 1.5);
+        assert!((value_at(&t, &x, 0.2).unwrap() - 2.0).abs() < 1e-12);
+        assert!(value_at(&t, &x, 0.31).is_err());
+        assert!(value_at(&[], &[], 0.0).is_err());
     }
 }

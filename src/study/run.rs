@@ -308,6 +308,9 @@ fn measure(
             let umax = metrics::maximum(&u)?;
             vec![umax, umax / (r.g * r.fill_height).sqrt()]
         }
+        MetricSpec::ValueAt { probe, time: at } => {
+            vec![metrics::value_at(time, &column(probe)?, *at)?]
+        }
         MetricSpec::WallTime => vec![summary.wall_seconds],
         MetricSpec::Steps => vec![summary.steps as f64],
         MetricSpec::PpeIterations => vec![summary.mean_ppe_iterations],

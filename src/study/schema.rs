@@ -126,6 +126,10 @@ pub enum MetricSpec {
         #[serde(default)]
         to: Option<f64>,
     },
+    /// A probe's value at one time, interpolated between its samples
+    /// (e.g. a dam-break front, `ValueAt(probe: "front", time: 0.2)`).
+    /// Column `<probe>_at_<time>`.
+    ValueAt { probe: String, time: f64 },
     /// Wall-clock time of the run [s]. Column `wall_seconds`.
     WallTime,
     /// Time steps taken. Column `steps`.
@@ -182,6 +186,7 @@ impl MetricSpec {
                     format!("max_speed_sqrt_gh_{probe}"),
                 ]
             }
+            MetricSpec::ValueAt { probe, time } => vec![format!("{probe}_at_{time}")],
             MetricSpec::WallTime => vec!["wall_seconds".into()],
             MetricSpec::Steps => vec!["steps".into()],
             MetricSpec::PpeIterations => vec!["mean_ppe_iterations".into()],
@@ -197,6 +202,7 @@ impl MetricSpec {
             } => gauges.iter().chain(opposite).map(String::as_str).collect(),
             MetricSpec::Hydrostatic { probe, .. }
             | MetricSpec::MaxSpeed { probe, .. }
+            | MetricSpec::ValueAt { probe, .. }
             | MetricSpec::EnergyDecayFit { probe, .. } => {
                 vec![probe]
             }
