@@ -212,7 +212,7 @@ fn bad_study_files_name_the_line_the_field_and_what_is_allowed() {
         &edit("WallTime,", "WallClock,"),
         &[
             "study.ron:14:18: metrics.2: unknown metric `WallClock`",
-            "allowed: Period, Decay, DecayFit, EnergyDecayFit, Hydrostatic, MaxSpeed, WallTime, Steps, PpeIterations",
+            "allowed: Period, Decay, DecayFit, EnergyDecayFit, Hydrostatic, MaxSpeed, ValueAt, WallTime, Steps, PpeIterations",
         ],
     );
     study_fails(
@@ -228,6 +228,25 @@ fn bad_study_files_name_the_line_the_field_and_what_is_allowed() {
         "study_unknown_probe",
         &edit("MaxSpeed(probe: \"speed\")", "MaxSpeed(probe: \"sped\")"),
         &["study.ron:13:18: metrics.1.probe: the case has no probe `sped`; its probes are: bottom, level, speed"],
+    );
+    study_fails(
+        "study_value_at_negative_time",
+        &edit(
+            "MaxSpeed(probe: \"speed\")",
+            "ValueAt(probe: \"speed\", time: -1.0)",
+        ),
+        &[
+            "study.ron:13:",
+            "metrics.1.time: -1 is not a time of the run: give a time in seconds, 0 or more",
+        ],
+    );
+    study_fails(
+        "study_value_at_unknown_probe",
+        &edit(
+            "MaxSpeed(probe: \"speed\")",
+            "ValueAt(probe: \"sped\", time: 1.0)",
+        ),
+        &["study.ron:13:17: metrics.1.probe: the case has no probe `sped`"],
     );
     study_fails(
         "study_fit_unknown_gauge",
