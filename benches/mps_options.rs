@@ -68,6 +68,23 @@ const VARIANTS: &[(&str, &[&str])] = &[
     ),
     // One more neighbour walk per step for the flagged neighbours' offsets.
     ("depth_target", &["mps.depth_target=true"]),
+    // The same walks as the predictor: the second drift is a plain loop.
+    ("scheme=Midpoint", &["time.scheme=Midpoint"]),
+    // The standing wave's set (papers/smoothing_damping/), all at once.
+    (
+        "wave set",
+        &[
+            "mps.gradient=Corrected",
+            "mps.wall_pressure=Hydrostatic",
+            "mps.shifting=10.0",
+            "mps.collision.distance=0.5",
+            "mps.surface_radius=2.1",
+            "mps.surface_shifting=10.0",
+            "mps.depth_target=true",
+            "mps.source=MixedRelaxation(time: 0.032)",
+            "time.scheme=Midpoint",
+        ],
+    ),
 ];
 
 struct Row {
