@@ -118,11 +118,12 @@ pub struct Concentration<const D: usize> {
 
 /// The surface shift acts only where the real surface neighbours form a
 /// row (a plane in 3D): the least eigenvalue of their second moment at
-/// most this fraction of the mean of the others. A flat row has 0, the
-/// standing wave's rows ≈ 0.01; a flagged band two rows deep (along a
-/// wall that leans over the water, or where a splash lands) has ≈ 0.6,
-/// and there the least eigenvector is no normal at all: shifting along
-/// its "tangent" lifted particles out of the water.
+/// most this fraction of the mean of the others. A straight row has 0
+/// (tilted or not), a row bent by a wave's slope stays near it; for a
+/// top-row particle of a flagged band two rows deep (along a wall that
+/// leans over the water, or where a splash lands) it is 0.57, and there
+/// the least eigenvector is no normal at all: shifting along its
+/// "tangent" lifted particles out of the water.
 const ROW_FLATNESS: f64 = 0.2;
 
 /// Shifting constants for one lattice spacing.
@@ -369,8 +370,9 @@ mod tests {
     /// A flat surface row (y = 0, spacing 1) ending at a wall turned 20°
     /// from the vertical, leaning out over the water like the side of a
     /// turned square tank, `gap` spacings from the end particle (at the
-    /// origin; the rest of the lattice is cut at half a spacing). Returns the end particle's shift when it
-    /// moves at unit speed and the rest are at rest.
+    /// origin; the rest of the lattice is cut at half a spacing). Returns
+    /// the end particle's shift when it moves at unit speed and the rest
+    /// are at rest.
     fn shift_at_leaning_wall(gap: f64) -> Vector<2> {
         let (sin, cos) = 20f64.to_radians().sin_cos();
         // Normal into the water (right of the wall, and up: the wall leans
