@@ -13,3 +13,4 @@ pub mod smoothing;
 pub mod sources;
 pub mod state;
 pub mod step;
+pub mod surface_row;

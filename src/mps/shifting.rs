@@ -52,7 +52,7 @@
 //! The images space the row's end from a wall through `C_s` but stay out
 //! of the moment: at a wall not normal to the surface they fold the row
 //! into a V, and where the flagged particles are no row at all (a band
-//! two deep) there is no surface shift (`ROW_FLATNESS`).
+//! two deep) there is no surface shift (`surface_row::ROW_FLATNESS`).
 //!
 //! What this does not cure (`papers/smoothing_damping/`): a zigzag of the
 //! rows just below the surface, neighbours alternating up and down (wave
@@ -67,10 +67,9 @@
 //! thrown.
 
 use super::neighborhood::Neighborhood;
+use super::surface_row::{is_row, row_normal, Matrix};
 use crate::dim::Vector;
 use crate::kernel::for_each_lattice_offset;
-
-type Matrix<const D: usize> = nalgebra::SMatrix<f64, D, D>;
 
 /// Wendland C2 shape `(1 − q)⁴ (1 + 4q)`, `q = r/support`; any dimension
 /// (the normalisation is replaced by the lattice sum).
@@ -115,16 +114,6 @@ pub struct Concentration<const D: usize> {
     /// through `i`.
     pub surface_moment: Matrix<D>,
 }
-
-/// The surface shift acts only where the real surface neighbours form a
-/// row (a plane in 3D): the least eigenvalue of their second moment at
-/// most this fraction of the mean of the others. A straight row has 0
-/// (tilted or not), a row bent by a wave's slope stays near it; for a
-/// top-row particle of a flagged band two rows deep (along a wall that
-/// leans over the water, or where a splash lands) it is 0.57, and there
-/// the least eigenvector is no normal at all: shifting along its
-/// "tangent" lifted particles out of the water.
-const ROW_FLATNESS: f64 = 0.2;
 
 /// Shifting constants for one lattice spacing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -239,10 +228,14 @@ impl Shifting {
         let mut d = if surface {
             match self.surface_coefficient {
                 Some(a) => {
+                    // The gradient `∇C` as the start: near the normal
+                    // already. Not `∇C` itself: a particle displaced along
+                    // the row by δ tilts its own `∇C` by an angle of order
+                    // δ/l0 (40° at 0.3 l0), and the projection would then
+                    // turn the row-evening shift into a push through the
+                    // surface.
                     let n = row_normal(&c.surface_moment, &c.gradient);
-                    let least = n.dot(&(c.surface_moment * n));
-                    let others = (c.surface_moment.trace() - least) / (D - 1) as f64;
-                    if least > ROW_FLATNESS * others {
+                    if !is_row(&c.surface_moment, &n) {
                         return Vector::<D>::zeros();
                     }
                     let t = c.surface_gradient - n * c.surface_gradient.dot(&n);
@@ -262,35 +255,6 @@ impl Shifting {
         }
         d
     }
-}
-
-/// The unit normal of the surface row through a particle: the eigenvector
-/// of least eigenvalue of the real surface neighbours' second moment `m`, by
-/// power iteration on `tr(m) I − m` (positive semi-definite, the same
-/// eigenvectors in reverse order) from `start` (`∇C`, near the normal
-/// already). Not `∇C` itself: a particle displaced along the row by δ
-/// tilts its own `∇C` by an angle of order δ/l0 (40° at 0.3 l0), and the
-/// projection would then turn the row-evening shift into a push through
-/// the surface. In 3D the two eigenvalues of the iteration can be as close
-/// as 2 : 1, hence the count.
-fn row_normal<const D: usize>(m: &Matrix<D>, start: &Vector<D>) -> Vector<D> {
-    let flipped = Matrix::<D>::identity() * m.trace() - m;
-    let mut n = if start.norm() > 0.0 {
-        start.normalize()
-    } else {
-        let mut e = Vector::<D>::zeros();
-        e[D - 1] = 1.0;
-        e
-    };
-    for _ in 0..40 {
-        let next = flipped * n;
-        let len = next.norm();
-        if len == 0.0 {
-            break;
-        }
-        n = next / len;
-    }
-    n
 }
 
 #[cfg(test)]
