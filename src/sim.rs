@@ -161,7 +161,7 @@ impl<const D: usize> Simulation<D> {
         };
         // Thin plates: sides are those at the start of the step. Moving
         // walls: placed where x* is, at the step's end time (Predictor) or
-        // its middle (Midpoint).
+        // its middle (Midpoint, and moved on to the end after the step).
         self.state.begin_step();
         self.state
             .move_walls(self.time + self.params.scheme.drift_before_solve() * dt);
@@ -192,6 +192,13 @@ impl<const D: usize> Simulation<D> {
             )
             .map_err(StepFailure::Junction)?;
             self.junction_seconds += started.elapsed().as_secs_f64();
+        }
+        // The midpoint scheme solved with the walls at the step's middle;
+        // the particles have drifted to its end, so the walls follow them
+        // there for what is read between steps (frames, wall forces, the
+        // next step's start).
+        if self.params.scheme.drift_before_solve() < 1.0 {
+            self.state.move_walls(self.time + dt);
         }
         self.time += dt;
         self.steps += 1;

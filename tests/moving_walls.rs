@@ -15,7 +15,7 @@ use mpsbem::sim::Simulation;
 
 const SPEED: f64 = 0.5;
 
-fn tank(moving: bool) -> Simulation<2> {
+fn tank(moving: bool, scheme: &str) -> Simulation<2> {
     let (velocity, motions) = if moving {
         (
             format!("velocity: Some([{SPEED}, 0.0])"),
@@ -29,7 +29,7 @@ fn tank(moving: bool) -> Simulation<2> {
           walls: [Box(name: \"tank\", min: [0.0, 0.0], max: [0.4, 0.5], open: [Top])],
           {motions}
           fluid_blocks: [(min: [0.0, 0.0], max: [0.4, 0.3], {velocity})],
-          time: (end: 0.8))"
+          time: (end: 0.8, scheme: {scheme}))"
     );
     let case = parse_case(&text, "moving tank").expect("case parses");
     Simulation::new(Setup::<2>::from_case(&case).expect("case sets up"))
@@ -41,8 +41,8 @@ struct Run {
     outside: usize,
 }
 
-fn run(moving: bool) -> Run {
-    let mut sim = tank(moving);
+fn run(moving: bool, scheme: &str) -> Run {
+    let mut sim = tank(moving, scheme);
     let v = if moving { SPEED } else { 0.0 };
     let (mut sum, mut count, mut max_rel, mut outside) = (0.0, 0usize, 0.0f64, 0);
     while sim.time < 0.8 - 1e-12 {
@@ -60,7 +60,9 @@ fn run(moving: bool) -> Run {
             }
             max_rel = max_rel.max((u.x - v).hypot(u.y));
         }
-        // The markers move with the tank.
+        // The markers move with the tank, and are where it is at the end
+        // of each step with either scheme (the midpoint scheme solves with
+        // them at the step's middle).
         if moving {
             let m = &sim.state.markers;
             assert!(m
@@ -81,14 +83,23 @@ fn run(moving: bool) -> Run {
     }
 }
 
+/// With either time scheme; the midpoint scheme solves with the walls at
+/// the step's middle, and without moving them on to its end the markers
+/// were half a step behind the water between steps.
 #[test]
 fn a_tank_carried_at_constant_speed_behaves_like_one_at_rest() {
-    let rest = run(false);
-    let moving = run(true);
+    for scheme in ["Predictor", "Midpoint"] {
+        carried_tank_matches_the_tank_at_rest(scheme);
+    }
+}
+
+fn carried_tank_matches_the_tank_at_rest(scheme: &str) {
+    let rest = run(false, scheme);
+    let moving = run(true, scheme);
     let rho_g_h = 1000.0 * 9.81 * 0.3;
     let sqrt_gh = (9.81f64 * 0.3).sqrt();
     eprintln!(
-        "bottom pressure (t > 0.4 s mean) at rest {:.2} Pa, moving {:.2} Pa; max relative speed \
+        "{scheme}: bottom pressure (t > 0.4 s mean) at rest {:.2} Pa, moving {:.2} Pa; max relative speed \
          at rest {:.4}, moving {:.4} sqrt(gH); outside {} / {}",
         rest.bottom_pressure,
         moving.bottom_pressure,
