@@ -337,6 +337,20 @@ mod tests {
         }
     }
 
+    /// The targets of every particle of `fp` (spacing 1, `re` = 3.1).
+    fn targets_over(fp: &FreeParticles<2>, profile: &HalfSpaceProfile, flags: &[bool]) -> Vec<f64> {
+        let n0 = crate::kernel::KernelConstants::from_lattice::<2>(1.0, 3.1).n0;
+        depth_targets(
+            &fp.neighborhood(),
+            3.1,
+            1.0,
+            n0,
+            profile,
+            flags,
+            flags.len(),
+        )
+    }
+
     /// A half lattice of spacing 1 (rows `y ≤ 0`, the top one flagged,
     /// `rows` of them) cut by a wall through `(−0.5, 0)` whose inward
     /// normal is turned by `tilt` degrees from +x (0: a vertical wall),
@@ -360,24 +374,10 @@ mod tests {
                 }
             }
         }
-        let plane = crate::boundary::Plane {
-            point,
-            normal,
-            velocity: Vector::<2>::zeros(),
-            acceleration: Vector::<2>::zeros(),
-            slip: crate::boundary::Slip::FreeSlip,
-        };
+        let plane = FreeParticles::fixed_wall(point, normal);
         let reach = Vector::<2>::repeat(30.0);
         let fp = FreeParticles::new(pos.clone(), -reach, reach, 1.6).with_wall(plane, 4.1);
-        let targets = depth_targets(
-            &fp.neighborhood(),
-            re,
-            1.0,
-            n0,
-            &profile,
-            &flags,
-            flags.len(),
-        );
+        let targets = targets_over(&fp, &profile, &flags);
         (pos, row, targets, n0)
     }
 
@@ -436,34 +436,13 @@ mod tests {
         let keep: Vec<usize> = (0..rows.len()).filter(|&i| rows[i] < 3).collect();
         let pos: Vec<Vector<2>> = keep.iter().map(|&i| lattice.pos[i]).collect();
         let flags: Vec<bool> = keep.iter().map(|&i| flags[i]).collect();
-        let floor = crate::boundary::Plane {
-            point: Vector::<2>::new(0.0, -2.5),
-            normal: Vector::<2>::new(0.0, 1.0),
-            velocity: Vector::<2>::zeros(),
-            acceleration: Vector::<2>::zeros(),
-            slip: crate::boundary::Slip::FreeSlip,
-        };
+        let floor =
+            FreeParticles::fixed_wall(Vector::<2>::new(0.0, -2.5), Vector::<2>::new(0.0, 1.0));
         let reach = Vector::<2>::repeat(40.0);
         let open = FreeParticles::new(pos.clone(), -reach, reach, 1.6);
         let walled = FreeParticles::new(pos.clone(), -reach, reach, 1.6).with_wall(floor, 4.1);
-        let t_open = depth_targets(
-            &open.neighborhood(),
-            re,
-            1.0,
-            n0,
-            &profile,
-            &flags,
-            flags.len(),
-        );
-        let t_wall = depth_targets(
-            &walled.neighborhood(),
-            re,
-            1.0,
-            n0,
-            &profile,
-            &flags,
-            flags.len(),
-        );
+        let t_open = targets_over(&open, &profile, &flags);
+        let t_wall = targets_over(&walled, &profile, &flags);
         for (i, x) in pos.iter().enumerate() {
             // Row 1 (y = −1): the floor's images of the top row lie 4 below,
             // beyond re, so the sums are the open water's.

@@ -138,6 +138,18 @@ impl<const D: usize> FreeParticles<D> {
         self
     }
 
+    /// A fixed free-slip wall plane through `point` with the unit
+    /// `normal` pointing into the water, for [`Self::with_wall`].
+    pub fn fixed_wall(point: Vector<D>, normal: Vector<D>) -> crate::boundary::Plane<D> {
+        crate::boundary::Plane {
+            point,
+            normal,
+            velocity: Vector::<D>::zeros(),
+            acceleration: Vector::<D>::zeros(),
+            slip: crate::boundary::Slip::FreeSlip,
+        }
+    }
+
     pub fn neighborhood(&self) -> Neighborhood<'_, D> {
         Neighborhood {
             grid: &self.grid,

@@ -364,13 +364,7 @@ mod tests {
         );
         let mut velocity = vec![Vector::<2>::zeros(); pos.len()];
         velocity[end] = Vector::<2>::new(1.0, 0.0);
-        let plane = crate::boundary::Plane {
-            point,
-            normal,
-            velocity: Vector::<2>::zeros(),
-            acceleration: Vector::<2>::zeros(),
-            slip: crate::boundary::Slip::FreeSlip,
-        };
+        let plane = FreeParticles::fixed_wall(point, normal);
         let free = FreeParticles::new(
             pos,
             Vector::<2>::new(-20.0, -20.0),
