@@ -580,7 +580,9 @@ pub struct MpsSpec {
     /// the number density of a particle at its depth below a flat surface
     /// (`f(d) n0`, the depth from the flagged neighbours' positions,
     /// `mps::density_target`) instead of `n0`, so the surface band is not
-    /// squeezed. Default false. Needs `Mixed` or `MixedRelaxation`. With
+    /// squeezed. Next to a wall it is kept only as far as the wall is
+    /// normal to the surface (`mps::density_target`, "Walls"). Default
+    /// false. Needs `Mixed` or `MixedRelaxation`. With
     /// `time.scheme: Midpoint` and `MixedRelaxation(time: 0.032)` the
     /// standing wave decays −0.04, 0.64 and −0.05 % per period at L/l0 =
     /// 50, 100, 200 with its period within 0.25 %, and the 3D slab runs
