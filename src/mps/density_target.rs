@@ -134,13 +134,16 @@ fn target<const D: usize>(
 ) -> Option<f64> {
     let mut towards = crate::dim::Vector::<D>::zeros();
     let mut weights = 0.0;
+    // The row's moments only matter next to a wall: away from walls they
+    // are not summed.
+    let frame = nb.frame(i);
     let mut row = RealRow::<D>::default();
     nb.visit(i, re, |q| {
         if surface[q.j] && q.j != i {
             let w = weight(q.r2.sqrt(), re);
             towards += q.rel * w;
             weights += w;
-            if q.image == 0 {
+            if frame.is_some() && q.image == 0 {
                 row.add(q.rel, w);
             }
         }
@@ -150,9 +153,9 @@ fn target<const D: usize>(
     }
     let depth = 0.5 * l0 + towards.norm() / weights;
     let f = profile.fraction(depth);
-    let share = match nb.frame(i) {
+    let share = match frame {
         Some(frame) => row.wall_share(&frame),
-        _ => 1.0,
+        None => 1.0,
     };
     Some(1.0 + share * (f - 1.0))
 }
