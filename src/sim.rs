@@ -43,6 +43,9 @@ pub struct Simulation<const D: usize> {
     /// The part of `times` spent in communication calls (on ranks).
     pub waits: PhaseTimes,
     pub wall_corrections: u64,
+    /// Particles removed for leaving the domain box, summed over the run
+    /// (this rank's; `mps::state::State::remove_escaped`).
+    pub removed: u64,
     pub last: StepStats,
     /// The BEM far field below the particles (hybrid cases).
     pub junction: Option<crate::coupling::Junction<D>>,
@@ -77,6 +80,7 @@ impl<const D: usize> Simulation<D> {
             setup.params.re_max(),
         );
         state.set_motion(setup.motion);
+        state.stop_on_exit = setup.stop_on_exit;
         Simulation {
             junction: setup.junction,
             junction_seconds: 0.0,
@@ -104,6 +108,7 @@ impl<const D: usize> Simulation<D> {
             times: PhaseTimes::default(),
             waits: PhaseTimes::default(),
             wall_corrections: 0,
+            removed: 0,
             last: StepStats::default(),
         }
     }
@@ -205,6 +210,7 @@ impl<const D: usize> Simulation<D> {
         self.times.add(&stats.times);
         self.waits.add(&stats.waits);
         self.wall_corrections += stats.wall_corrections as u64;
+        self.removed += stats.removed as u64;
         self.last = stats;
         let owned = ex.owned(self.state.particles.len());
         self.sample_averages(owned);
@@ -403,6 +409,9 @@ impl<const D: usize> Simulation<D> {
                 self.wall_corrections
             ));
         }
+        if self.removed > 0 {
+            warnings.push(removed_warning(self.removed));
+        }
         let summary = self.summary(started.elapsed().as_secs_f64(), warnings);
         output::write_json(&out.join("summary.json"), &summary)?;
         Ok(summary)
@@ -420,6 +429,7 @@ impl<const D: usize> Simulation<D> {
         let t = &self.times;
         s.insert_extra("time_shares", t.shares_json());
         s.insert_extra("wall_corrections", self.wall_corrections);
+        s.insert_extra("removed_particles", self.removed);
         s.insert_extra("amg_builds", self.solver.hierarchy_builds);
         s.insert_extra("wall_markers", self.state.markers.len() as u64);
         if let Some(j) = &self.junction {
@@ -600,4 +610,11 @@ fn arrays<const D: usize>(
         surface,
         id,
     }
+}
+
+/// The run's warning for particles removed at the domain box.
+pub fn removed_warning(removed: u64) -> String {
+    format!(
+        "{removed} particle(s) left the domain box and were removed (spray out of an open tank; set `domain` wider to keep them in the run)"
+    )
 }

@@ -237,10 +237,11 @@ fn run_with_set_overrides() {
 
 #[test]
 fn failing_run_reports_and_keeps_last_good_frame() {
-    // The fluid is thrown upwards out of a domain that ends just above it.
+    // The fluid is thrown upwards out of a domain that ends just above it
+    // and stops the run when a particle leaves (`stop_on_exit`).
     let dir = TmpDir::new("fail");
     let sets = [
-        "domain=(min: [-0.05, -0.05], max: [0.25, 0.095])",
+        "domain=(min: [-0.05, -0.05], max: [0.25, 0.095], stop_on_exit: true)",
         "fluid_blocks.0.velocity=[0.0, 1.0]",
         "time.end=0.05",
     ];
@@ -307,7 +308,7 @@ fn run_rejects_bad_case_before_writing() {
 fn failure_right_after_a_frame_does_not_duplicate_it() {
     let dir = TmpDir::new("fail_first");
     let sets = [
-        "domain=(min: [-0.05, -0.05], max: [0.25, 0.0905])",
+        "domain=(min: [-0.05, -0.05], max: [0.25, 0.0905], stop_on_exit: true)",
         "fluid_blocks.0.velocity=[0.0, 1.0]",
     ];
     let (_, out_dir, out) = run(&dir, &sets);

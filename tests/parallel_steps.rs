@@ -528,11 +528,11 @@ fn thin_plate_on_several_ranks_matches_serial_and_is_never_crossed() {
 /// as a last frame (a `.vtu` on one rank, pieces on two, holding every
 /// particle once, listed last in the `.pvd`, at the time the message gives)
 /// and the failure in the summary. The column is thrown upward out of a
-/// domain that ends 8 mm above it.
+/// domain that ends 8 mm above it, set to stop the run (`stop_on_exit`).
 #[test]
 fn failing_ranked_run_keeps_the_last_good_frame() {
     let sets = [
-        "domain=(min: [-0.05, -0.05], max: [0.65, 0.30])",
+        "domain=(min: [-0.05, -0.05], max: [0.65, 0.30], stop_on_exit: true)",
         "fluid_blocks.0.velocity=[0.0, 1.0]",
         "time.end=0.05",
         "output.interval=0.002",

@@ -54,7 +54,9 @@ pub struct Case {
     /// `far_field.junction: (...)`. 2D and 3D, on one or several ranks.
     #[serde(default)]
     pub far_field: Option<crate::bem::FarFieldConfig>,
-    /// Domain box; a particle leaving it stops the run. Default: the
+    /// Domain box; a particle leaving it is removed from the run (and
+    /// counted: the summary's `removed_particles`), or stops it with
+    /// `stop_on_exit: true`. Default: the
     /// bounding box of walls and fluid, widened by two influence radii on
     /// every side and by the fluid height above the top.
     #[serde(default)]
@@ -511,9 +513,12 @@ pub struct MpsSpec {
     /// extrapolated over that distance with ρ g along the outward normal;
     /// optionally a scan test for particles with water or a wall beyond
     /// them (off: it made the still tanks blow up). Enable with
-    /// `surface_pressure: Some((max_depth: 2.0))`. Default none (`P = 0` at
-    /// the centres): it fixes the pressure offset of the corrected
-    /// gradient's still tanks, not their spurious flow
+    /// `surface_pressure: Some((max_depth: 2.0))`, or with the top row's
+    /// half spacing for every flagged particle, `Some((fixed_depth:
+    /// Some(0.5)))`, which a moving surface needs (the deficit's distance
+    /// blows up the standing wave, `tests/surface_pressure_waves.rs`).
+    /// Default none (`P = 0` at the centres): it fixes the pressure offset
+    /// of the corrected gradient's still tanks, not their spurious flow
     /// (`papers/near_wall_flow/`).
     pub surface_pressure: Option<SurfacePressureSpec>,
     /// Collision model; `None` to switch off. Default distance 0.85
@@ -636,6 +641,14 @@ pub struct SurfacePressureSpec {
     /// to ≈ 1.9 l0 below a flat surface (2D and 3D half-space profiles),
     /// so the cap only bounds what a poor estimate can impose.
     pub max_depth: f64,
+    /// A fixed distance to the surface, in spacings, for every flagged
+    /// particle instead of the density deficit's, e.g. `Some(0.5)`: the
+    /// top row's half spacing (`mps::free_surface`, "Fixed depth"; use it
+    /// with `surface_radius: Some(2.1)`, which flags the top row only).
+    /// `max_depth` and `average` then do nothing. Default none: the
+    /// deficit's distance, which a moving surface turns into a feedback
+    /// (a standing wave blew up).
+    pub fixed_depth: Option<f64>,
     /// Scan test (`mps::free_surface`, step 5), e.g. `Some((radius: 3.1,
     /// reach: 1.0, half_angle: 45.0))`. Default none: every particle the
     /// density test flags is surface.
@@ -650,6 +663,7 @@ impl Default for SurfacePressureSpec {
     fn default() -> Self {
         SurfacePressureSpec {
             max_depth: 2.0,
+            fixed_depth: None,
             scan: None,
             average: true,
         }
@@ -830,4 +844,9 @@ fn default_probe_radius() -> f64 {
 pub struct DomainSpec {
     pub min: Vec<f64>,
     pub max: Vec<f64>,
+    /// Stop the run (an error naming the particle, the last good state
+    /// written) when a particle leaves the box, instead of removing it.
+    /// Default false.
+    #[serde(default)]
+    pub stop_on_exit: bool,
 }

@@ -65,6 +65,9 @@ pub struct Setup<const D: usize> {
     pub markers: WallMarkers<D>,
     pub wall_names: Vec<String>,
     pub domain: (Vector<D>, Vector<D>),
+    /// A particle leaving `domain` stops the run (`domain.stop_on_exit`)
+    /// instead of being removed.
+    pub stop_on_exit: bool,
     pub end_time: f64,
     pub courant: f64,
     pub max_dt: f64,
@@ -177,9 +180,20 @@ fn surface_pressure<const D: usize>(
             })
         }
     };
+    let fixed_depth = match spec.fixed_depth {
+        None => None,
+        Some(f) if f.is_finite() && f >= 0.0 && f * l0 <= re => Some(f * l0),
+        Some(f) => {
+            return field_err(
+                "mps.surface_pressure.fixed_depth",
+                format!("{f} must be in [0, re_density] spacings, e.g. Some(0.5)"),
+            )
+        }
+    };
     Ok(SurfacePressure {
         profile,
         max_depth: d * l0,
+        fixed_depth,
         scan,
         average: spec.average,
     })
@@ -501,8 +515,8 @@ where
                 if (0..D).any(|k| hi[k] <= lo[k]) {
                     return field_err("domain.max", "must exceed domain.min in every component");
                 }
-                // The run stops when a particle leaves the domain: one that
-                // starts outside would stop it at the first step.
+                // A particle outside the domain is removed: one that starts
+                // outside would be lost at the first step.
                 if let Some(p) = particles
                     .position
                     .iter()
@@ -687,6 +701,7 @@ where
             markers,
             wall_names,
             domain,
+            stop_on_exit: case.domain.as_ref().is_some_and(|d| d.stop_on_exit),
             end_time,
             courant,
             max_dt,

@@ -51,6 +51,20 @@
 //!    top layer is covered by its own layer, and the surface condition
 //!    then lags the solution (`papers/near_wall_flow/`).
 //!
+//! **Fixed depth** (`fixed_depth`, in place of steps 1 and 4): every
+//! flagged particle is taken to lie the same distance below the surface,
+//! half a spacing for the top row of the fill, which is what the surface
+//! test at `surface_radius` 2.1 flags. The density deficit's distance
+//! falls as a particle rises out of its row, so its Dirichlet pressure
+//! falls and the pressure below pushes it further out: a feedback that a
+//! still tank does not excite but a wave does (measured with the standing
+//! wave of `papers/smoothing_damping/`: the largest speed from the wave's
+//! 0.05 m/s to 0.49 m/s by 2 s at L/l0 = 50 with the deficit's distance
+//! capped at 2 l0; with a fixed half spacing the wave's period, decay and
+//! largest speed are those of `P = 0` at the centres to three digits).
+//! The top row of a moving surface is still the top row, so its half
+//! spacing holds wherever the surface is one particle thick or more.
+//!
 //! Measured (`papers/near_wall_flow/`): the hydrostatic pressure of the
 //! circular tank with the still-water options on the fill with the wall
 //! layer goes from every depth band −2.0 % of ρgH (`P = 0` at the
@@ -204,6 +218,9 @@ pub struct SurfacePressure {
     pub profile: HalfSpaceProfile,
     /// Cap on the distance to the surface [m].
     pub max_depth: f64,
+    /// A fixed distance to the surface [m] for every flagged particle, in
+    /// place of the density deficit's (module doc, "Fixed depth").
+    pub fixed_depth: Option<f64>,
     pub scan: Option<Scan>,
     /// Average the distance over the surface neighbours
     /// ([`averaged_depth`]).
@@ -272,7 +289,11 @@ impl SurfacePressure {
                 return Decision::Covered;
             }
         }
-        Decision::Surface(Some(normal), self.profile.depth(n_ratio))
+        let depth = match self.fixed_depth {
+            Some(d) => d,
+            None => self.profile.depth(n_ratio),
+        };
+        Decision::Surface(Some(normal), depth)
     }
 
     /// The Dirichlet pressure (step 3) of a surface particle at distance
@@ -283,7 +304,11 @@ impl SurfacePressure {
         depth: f64,
         rho_g: &Vector<D>,
     ) -> f64 {
-        (-rho_g.dot(normal)).max(0.0) * depth.clamp(0.0, self.max_depth)
+        let depth = match self.fixed_depth {
+            Some(d) => d,
+            None => depth.clamp(0.0, self.max_depth),
+        };
+        (-rho_g.dot(normal)).max(0.0) * depth
     }
 }
 
@@ -501,6 +526,7 @@ mod tests {
         let sp = SurfacePressure {
             profile: HalfSpaceProfile::new::<2>(1.0, re).expect("2D"),
             max_depth: re,
+            fixed_depth: None,
             scan: None,
             average: true,
         };

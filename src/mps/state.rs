@@ -22,8 +22,10 @@ pub struct State<const D: usize> {
     pub marker_grid: CellGrid<D>,
     /// Mirror frames at the positions `grid` was built at.
     pub frames: Frames<D>,
-    /// Domain box: a particle outside it has escaped.
+    /// Domain box: a particle outside it has escaped, and is removed
+    /// ([`State::remove_escaped`]) or, with `stop_on_exit`, stops the run.
     pub domain: (Vector<D>, Vector<D>),
+    pub stop_on_exit: bool,
     /// Reach of the wall search: the largest influence radius plus the
     /// largest marker spacing. The image of a neighbour `j` lies at least
     /// `d_i + d_j` from `i` (`d` = distance from the plane), so it can fall
@@ -79,6 +81,7 @@ impl<const D: usize> State<D> {
             marker_grid,
             frames: Frames::none(n),
             domain,
+            stop_on_exit: false,
             wall_reach,
             corner_reach,
             side_reference,
@@ -144,6 +147,25 @@ impl<const D: usize> State<D> {
         self.particles.permute(&order);
         self.begin_step();
         self.refresh_search();
+    }
+
+    /// Removes the particles outside the domain box and returns how many.
+    /// Call with owned particles only (no ghosts), between steps. A splash
+    /// thrown out of an open tank is lost to the run, as spray is: the
+    /// run goes on without it instead of stopping, and the count is
+    /// reported (`Simulation::removed`, the summary's `removed_particles`).
+    pub fn remove_escaped(&mut self) -> usize {
+        let (lo, hi) = &self.domain;
+        let p = &self.particles;
+        let kept: Vec<u32> = (0..p.len())
+            .filter(|&i| (0..D).all(|k| p.position[i][k] >= lo[k] && p.position[i][k] <= hi[k]))
+            .map(|i| i as u32)
+            .collect();
+        let removed = p.len() - kept.len();
+        if removed > 0 {
+            self.particles.permute(&kept);
+        }
+        removed
     }
 
     /// Marks the current positions as the start of a step: each particle's

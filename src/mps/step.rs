@@ -75,6 +75,8 @@ pub struct StepStats {
     pub ppe_relative_residual: f64,
     pub surface_particles: usize,
     pub wall_corrections: usize,
+    /// Owned particles removed at the step's end for leaving the domain.
+    pub removed: usize,
     pub times: PhaseTimes,
     /// The part of `times` spent in communication calls (0 without a
     /// communicator that times them, `parallel::TimedComm`).
@@ -86,6 +88,7 @@ pub struct StepStats {
 pub enum StepFailure {
     #[error("particle {id} has a non-finite {what}")]
     NonFinite { id: u64, what: &'static str },
+    /// Only with `domain.stop_on_exit`; otherwise the particle is removed.
     #[error("particle {id} left the domain at {position:?}")]
     Escaped { id: u64, position: Vec<f64> },
     #[error("pressure solver did not converge: {iterations} iterations, relative residual {residual:.3e}")]
@@ -408,12 +411,12 @@ pub fn advance_with<const D: usize>(
     stats.wall_corrections += keep_inside_walls(state, 0.2 * params.spacing, &*ex);
     clock.lap(&mut stats.times.correction, &mut stats.waits.correction);
 
-    let check = check_finite_and_inside(state);
+    let check = check_particles(state);
     if ex.failed_anywhere(comm, check.is_err()) {
         check?;
         return Err(StepFailure::OtherRank);
     }
-    ex.settle(comm, state);
+    stats.removed = ex.settle(comm, state);
     clock.lap(&mut stats.times.search, &mut stats.waits.search);
     Ok(stats)
 }
@@ -483,7 +486,7 @@ fn surface_pressures<const D: usize>(
         }
         match (lines.normals[i], lines.points[i]) {
             (Some(normal), Some(s)) => {
-                let d = if sp.average {
+                let d = if sp.average && sp.fixed_depth.is_none() {
                     free_surface::averaged_depth(nb, i, re, &normal, lines.points)
                 } else {
                     (s - nb.pos[i]).dot(&normal)
@@ -614,14 +617,17 @@ fn owned_walk<T: Send + Clone>(
     v
 }
 
-fn check_finite_and_inside<const D: usize>(state: &State<D>) -> Result<(), StepFailure> {
+/// Non-finite values fail the step; so does a particle outside the domain
+/// with `stop_on_exit` (without it, `settle` removes the particle).
+fn check_particles<const D: usize>(state: &State<D>) -> Result<(), StepFailure> {
     let p = &state.particles;
     let (lo, hi) = &state.domain;
+    let outside = |i: usize| (0..D).any(|k| p.position[i][k] < lo[k] || p.position[i][k] > hi[k]);
     let bad = (0..p.len()).into_par_iter().find_first(|&i| {
         !p.position[i].iter().all(|v| v.is_finite())
             || !p.velocity[i].iter().all(|v| v.is_finite())
             || !p.pressure[i].is_finite()
-            || (0..D).any(|k| p.position[i][k] < lo[k] || p.position[i][k] > hi[k])
+            || (state.stop_on_exit && outside(i))
     });
     match bad {
         None => Ok(()),

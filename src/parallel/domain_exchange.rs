@@ -154,9 +154,9 @@ impl<const D: usize> DomainExchange<D> {
     /// Collective: drops the ghosts, migrates, re-cuts if the load drifted,
     /// sorts if asked, and appends fresh ghosts; then rebuilds the search.
     /// Also the first halo of a run (no ghosts yet).
-    pub fn renew(&mut self, comm: &dyn Comm, state: &mut State<D>) {
-        let p = &mut state.particles;
-        truncate(p, self.plan.n_owned);
+    pub fn renew(&mut self, comm: &dyn Comm, state: &mut State<D>) -> usize {
+        truncate(&mut state.particles, self.plan.n_owned);
+        let p = &state.particles;
         if self.start.len() == p.len() {
             let moved = p
                 .position
@@ -170,8 +170,11 @@ impl<const D: usize> DomainExchange<D> {
                 self.counters.margin_exceeded += 1;
             }
         }
+        // Owned particles only now, so each is removed by its owner once.
+        let removed = state.remove_escaped();
+        let p = &mut state.particles;
         let m = migrate(comm, &self.layout, p);
-        let mut renumbered = m.sent + m.received > 0;
+        let mut renumbered = removed > 0 || m.sent + m.received > 0;
         self.counters.sent += m.sent as u64;
         self.counters.received += m.received as u64;
         if let Some(policy) = self.rebalance {
@@ -212,6 +215,7 @@ impl<const D: usize> DomainExchange<D> {
         // travel with a migrating particle or a ghost.
         state.begin_step();
         state.refresh_search();
+        removed
     }
 }
 
@@ -308,8 +312,8 @@ impl<const D: usize> StepExchange<D> for DomainExchange<D> {
     fn failed_anywhere(&mut self, comm: &dyn Comm, here: bool) -> bool {
         comm.any(here)
     }
-    fn settle(&mut self, comm: &dyn Comm, state: &mut State<D>) {
-        self.renew(comm, state);
+    fn settle(&mut self, comm: &dyn Comm, state: &mut State<D>) -> usize {
+        self.renew(comm, state)
     }
     fn sort_by_cell(&mut self, comm: &dyn Comm, state: &mut State<D>) {
         // Owned particles sorted, then a fresh halo in the new order

@@ -57,7 +57,9 @@ pub trait StepExchange<const D: usize> {
 
     /// End of the step, positions final: rebuild the search structures
     /// (on several ranks: after migrating particles and renewing the halo).
-    fn settle(&mut self, comm: &dyn Comm, state: &mut State<D>);
+    /// Particles outside the domain box are removed first
+    /// (`State::remove_escaped`); returns how many this rank removed.
+    fn settle(&mut self, comm: &dyn Comm, state: &mut State<D>) -> usize;
 
     /// Reorders particles by cell (memory locality), between steps.
     fn sort_by_cell(&mut self, comm: &dyn Comm, state: &mut State<D>);
@@ -87,12 +89,14 @@ impl<const D: usize> StepExchange<D> for NoExchange {
     fn failed_anywhere(&mut self, _: &dyn Comm, here: bool) -> bool {
         here
     }
-    fn settle(&mut self, _: &dyn Comm, state: &mut State<D>) {
+    fn settle(&mut self, _: &dyn Comm, state: &mut State<D>) -> usize {
+        let removed = state.remove_escaped();
         // The frames found here serve the next step (its explicit part at
         // these positions), so they take these positions as the plate
         // sides, as that step's `begin_step` will (see `State::begin_step`).
         state.begin_step();
         state.refresh_search();
+        removed
     }
     fn sort_by_cell(&mut self, _: &dyn Comm, state: &mut State<D>) {
         state.sort_by_cell();

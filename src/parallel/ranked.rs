@@ -224,6 +224,7 @@ impl<const D: usize> RankedSimulation<D> {
             .comm()
             .sum_f64(c.ghost_steps as f64 / c.steps.max(1) as f64);
         let corrections = self.comm().sum_usize(self.sim.wall_corrections as usize);
+        let removed = self.comm().sum_usize(self.sim.removed as usize);
         // Rank 0's time in messages and waits (the summary is rank 0's),
         // and every rank's with its owned count: a rank that waits much
         // longer than the others has less work (the cut is off balance).
@@ -259,6 +260,9 @@ impl<const D: usize> RankedSimulation<D> {
                 "{corrections} particle positions were put back inside a wall (safety net; see mps::step)"
             ));
         }
+        if removed > 0 {
+            s.warnings.push(crate::sim::removed_warning(removed as u64));
+        }
         if c.margin_exceeded > 0 {
             s.warnings.push(format!(
                 "on {} steps a particle moved more than the halo margin allows ({:.3e} m at most): lower the Courant number",
@@ -271,6 +275,7 @@ impl<const D: usize> RankedSimulation<D> {
         s.insert_extra("rebalances", c.rebalances);
         s.insert_extra("mean_ghosts_per_rank", ghosts / self.comm().size() as f64);
         s.insert_extra("wall_corrections", corrections as u64);
+        s.insert_extra("removed_particles", removed as u64);
         let t = &self.sim.times;
         s.insert_extra("time_shares", t.shares_json());
         s.insert_extra("amg_builds", self.sim.solver.hierarchy_builds);
