@@ -490,6 +490,20 @@ where
     )?;
     write_wall_parts(&mut r, &s)?;
     writeln!(r, "  spacing l0          {} m", p.spacing)?;
+    let named: Vec<&str> = c.named.iter().map(String::as_str).collect();
+    writeln!(
+        r,
+        "  options             preset {:?} ({}); gradient {:?}, source {:?}, scheme {:?}",
+        c.preset,
+        if named.is_empty() {
+            "the case names none of its fields".to_string()
+        } else {
+            format!("the case names {}", named.join(", "))
+        },
+        p.gradient,
+        p.source,
+        p.scheme
+    )?;
     writeln!(
         r,
         "  density/gradient    re = {:.3} m ({} l0), n0 = {:.4}, {} lattice neighbours",

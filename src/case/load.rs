@@ -30,7 +30,9 @@ pub(super) fn ron_options() -> ron::Options {
 /// Errors read `origin:line:col: path: message`, e.g.
 /// `tank.ron:10:26: time: unknown field `ned`; allowed fields are: end, courant, max_dt`.
 pub fn parse_case(text: &str, origin: &str) -> Result<Case> {
-    parse_ron(text, origin, "case")
+    let mut case: Case = parse_ron(text, origin, "case")?;
+    case.named = super::preset::named_in_text(text);
+    Ok(case)
 }
 
 /// Parses any schema type from RON text with the messages of [`parse_case`];
@@ -223,8 +225,19 @@ pub fn apply_overrides(case: &Case, overrides: &[String]) -> Result<Case> {
             )
         })?;
     }
-    serde_path_to_error::deserialize::<_, Case>(tree)
-        .map_err(|e| anyhow!("--set: `{}`: {}", dotted(e.path()), e.inner()))
+    let mut out = serde_path_to_error::deserialize::<_, Case>(tree)
+        .map_err(|e| anyhow!("--set: `{}`: {}", dotted(e.path()), e.inner()))?;
+    out.named.clone_from(&case.named);
+    for item in overrides {
+        let path = item.split_once('=').map_or("", |(p, _)| p.trim());
+        out.named.extend(
+            super::preset::named_by_override(path)
+                .into_iter()
+                .map(String::from),
+        );
+    }
+    out.source_dir.clone_from(&case.source_dir);
+    Ok(out)
 }
 
 /// The node at a dotted path, stepping through enum-variant wrappers

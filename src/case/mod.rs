@@ -5,6 +5,7 @@ mod hybrid;
 pub mod load;
 pub mod motions;
 mod override_value;
+pub mod preset;
 pub mod schema;
 pub mod setup;
 pub mod source;

@@ -36,6 +36,11 @@ pub struct Case {
     /// Regions filled with fluid particles at the case spacing.
     #[serde(default)]
     pub fluid_blocks: Vec<BlockSpec>,
+    /// The option set for the fields of `mps` and `time` it governs that
+    /// the case does not name (`case::preset`): `Classic` (default,
+    /// Koshizuka & Oka's MPS) or `Wave` (the standing wave's set).
+    #[serde(default)]
+    pub preset: super::preset::Preset,
     /// MPS model options.
     #[serde(default)]
     pub mps: MpsSpec,
@@ -65,6 +70,11 @@ pub struct Case {
     /// file): relative file names in the case are taken from here.
     #[serde(skip)]
     pub source_dir: Option<std::path::PathBuf>,
+    /// The preset-governed fields (`case::preset::GOVERNED`) the case names
+    /// in its text or by `--set` (set by `parse_case` and
+    /// `apply_overrides`): the preset leaves these alone.
+    #[serde(skip)]
+    pub named: std::collections::BTreeSet<String>,
 }
 
 /// Fluid properties.
@@ -479,7 +489,11 @@ pub enum SurfaceSpec {
     },
 }
 
-/// MPS model options.
+/// MPS model options. The defaults given below are those of `preset:
+/// Classic`; the case's `preset` sets `gradient`, `wall_pressure`,
+/// `source`, `shifting`, `surface_shifting`, `collision`,
+/// `surface_radius`, `surface_pressure` and `depth_target` (and
+/// `time.scheme`) where the case does not name them (`case::preset`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MpsSpec {

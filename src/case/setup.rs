@@ -290,6 +290,13 @@ where
     /// As `from_case`, with mesh files (`Stl(file: ...)`) relative to
     /// `base_dir`, the case file's directory.
     pub fn from_case_in(case: &Case, base_dir: &Path) -> Result<Self> {
+        // The preset's values for the governed fields the case leaves out.
+        let resolved = {
+            let mut c = case.clone();
+            c.preset.apply(&mut c);
+            c
+        };
+        let case = &resolved;
         if case.dim != D {
             bail!("internal: case of dim {} set up as {D}D", case.dim);
         }
