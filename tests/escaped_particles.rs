@@ -36,9 +36,15 @@ fn a_particle_leaving_the_domain_is_removed_and_the_run_goes_on() {
     let n = setup.particles.len();
     let top = setup.domain.1[1];
     let mut sim = mpsbem::sim::Simulation::new(setup);
-    for _ in 0..STEPS {
-        sim.step().expect("the run goes on");
-    }
+    let dir = common::tmp::TmpDir::new("escaped_serial");
+    let summary = sim.run(&dir, true).expect("the run goes on to its end");
+    assert!(sim.steps as usize > STEPS, "{} steps", sim.steps);
+    assert_eq!(summary.extra["removed_particles"], 1, "in the summary");
+    assert!(
+        summary.warnings.iter().any(|w| w.contains("removed")),
+        "{:?}",
+        summary.warnings
+    );
     let p = &sim.state.particles;
     assert_eq!(sim.removed, 1, "one particle removed");
     assert_eq!(p.len(), n - 1);

@@ -313,6 +313,11 @@ fn measure(
         }
         MetricSpec::WallTime => vec![summary.wall_seconds],
         MetricSpec::Steps => vec![summary.steps as f64],
+        MetricSpec::Removed => vec![summary
+            .extra
+            .get("removed_particles")
+            .and_then(|v| v.as_f64())
+            .unwrap_or(0.0)],
         MetricSpec::PpeIterations => vec![summary.mean_ppe_iterations],
     })
 }

@@ -134,6 +134,9 @@ pub enum MetricSpec {
     WallTime,
     /// Time steps taken. Column `steps`.
     Steps,
+    /// Particles removed for leaving the domain box (spray out of an open
+    /// tank). Column `removed_particles`.
+    Removed,
     /// Mean PPE solver iterations per step. Column `mean_ppe_iterations`.
     PpeIterations,
 }
@@ -189,6 +192,7 @@ impl MetricSpec {
             MetricSpec::ValueAt { probe, time } => vec![format!("{probe}_at_{time}")],
             MetricSpec::WallTime => vec!["wall_seconds".into()],
             MetricSpec::Steps => vec!["steps".into()],
+            MetricSpec::Removed => vec!["removed_particles".into()],
             MetricSpec::PpeIterations => vec!["mean_ppe_iterations".into()],
         }
     }
