@@ -32,8 +32,9 @@ const CASE: &str = r#"(
 )
 "#;
 
-/// Two spacings as a product, one explicit variant at a third spacing, and
-/// two that fail: an override of a field the case does not have, and a
+/// Two spacings as a product, one explicit variant at a third spacing, one
+/// by its preset (on the line of the one before: the error tests below
+/// read the line numbers of this text), and two that fail: an override of a field the case does not have, and a
 /// negative spacing (caught by the case checks, pointed at the override).
 const STUDY: &str = r#"(
     case: "tank.ron",
@@ -43,7 +44,7 @@ const STUDY: &str = r#"(
     variants: [
         ["mps.no_such_field=1"],
         ["spacing=-0.01"],
-        ["spacing=0.04", "mps.gradient=Symmetric"],
+        ["spacing=0.04", "mps.gradient=Symmetric"], ["preset=Wave"],
     ],
     metrics: [
         Hydrostatic(probe: "bottom"),
@@ -92,12 +93,18 @@ fn study_runs_every_variant_and_keeps_failures_in_their_rows() {
         "steps",
         "mean_ppe_iterations",
     ];
-    let mut expected = vec!["variant", "spacing", "mps.no_such_field", "mps.gradient"];
+    let mut expected = vec![
+        "variant",
+        "spacing",
+        "mps.no_such_field",
+        "mps.gradient",
+        "preset",
+    ];
     expected.extend(metrics);
     expected.push("error");
     assert_eq!(header, expected);
     let rows: Vec<Vec<String>> = lines.map(split_line).collect();
-    assert_eq!(rows.len(), 5, "one row per variant:\n{csv}");
+    assert_eq!(rows.len(), 6, "one row per variant:\n{csv}");
     for r in &rows {
         assert_eq!(r.len(), header.len(), "{r:?}");
     }
@@ -146,6 +153,11 @@ fn study_runs_every_variant_and_keeps_failures_in_their_rows() {
     // The explicit variant's unset path shows the base case's value.
     assert_eq!(rows[0][col("mps.gradient")], "MinPressure");
     assert_eq!(rows[4][col("mps.gradient")], "Symmetric");
+    // A preset variant shows the options its preset gave the run.
+    assert!(rows[5][error].is_empty(), "{:?}", rows[5]);
+    assert_eq!(rows[5][col("preset")], "Wave");
+    assert_eq!(rows[5][col("mps.gradient")], "Corrected");
+    assert_eq!(rows[0][col("preset")], "Classic");
     // The time step limit is set by the spacing: a coarser lattice, fewer steps.
     let steps = |k: usize| rows[k][col("steps")].parse::<f64>().unwrap();
     assert!(steps(4) < steps(0), "{} vs {}", steps(4), steps(0));

@@ -63,10 +63,21 @@ pub fn write_table(study: &LoadedStudy, rows: &[Row], out: &Path) -> Result<Path
     text.push('\n');
     for (v, row) in study.variants.iter().zip(rows) {
         let mut cells = vec![field(&v.name)];
+        // What the variant ran with: its overrides, then its preset's values
+        // for the fields it leaves out (a preset variant's columns show the
+        // preset's options, not the base case's).
+        let resolved = crate::case::load::apply_overrides(&study.base, &v.sets)
+            .ok()
+            .map(|mut c| {
+                c.preset.apply(&mut c);
+                serde_json::to_value(&c).unwrap_or(Value::Null)
+            });
         for p in &paths {
             let value = match v.value_of(p) {
                 Some(x) => x.to_string(),
-                None => lookup(&base, p).map(ron_text).unwrap_or_default(),
+                None => lookup(resolved.as_ref().unwrap_or(&base), p)
+                    .map(ron_text)
+                    .unwrap_or_default(),
             };
             cells.push(field(&value));
         }
