@@ -123,38 +123,27 @@ fn hydrostatic_3d_pressure_matches_depth() {
     );
 }
 
-/// The 3D box with the standing wave's options (the still-water and
-/// surface options, the depth target, `MixedRelaxation(time: 0.032)`,
-/// midpoint steps): the corrected gradient is exact for hydrostatics, so
-/// with `P = 0` at the top row's centres, half a spacing below the
-/// surface, the whole column reads ρ g l0/2 low: −1/15 of ρgH at 7.5 rows
-/// (measured −6.8 %). With the surface pressure at the top row's half
-/// spacing (`mps.surface_pressure.fixed_depth`) that offset is gone:
-/// measured +0.37 %, noise RMS 0.08 %. The bound, 1 %, is a sixth of the
-/// offset removed; the run without the surface pressure is checked to
-/// miss it by more than 3 %, so the test tells the two apart.
+/// The 3D box with `preset: Wave` (the standing wave's options, with the
+/// surface pressure at the top row's half spacing, `case::preset`): the
+/// corrected gradient is exact for hydrostatics, so with `P = 0` at the
+/// top row's centres, half a spacing below the surface, the whole column
+/// reads ρ g l0/2 low: −1/15 of ρgH at 7.5 rows (measured −6.8 %, the
+/// preset with `mps.surface_pressure=None`). With the preset's surface
+/// pressure that offset is gone: measured +0.37 %, noise RMS 0.08 %. The
+/// bound, 1 %, is a sixth of the offset removed; the run without the
+/// surface pressure is checked to miss it by more than 3 %, so the test
+/// tells the two apart.
 #[test]
 fn hydrostatic_3d_with_the_surface_pressure_at_half_a_spacing_is_exact() {
-    let mut sets = common::STILL_WATER_OPTIONS.to_vec();
-    sets.extend_from_slice(common::WAVE_SURFACE_OPTIONS);
-    sets.extend_from_slice(&[
-        "spacing=0.02",
-        "mps.depth_target=true",
-        "mps.source=MixedRelaxation(time: 0.032)",
-        "time.scheme=Midpoint",
-    ]);
     let run = |extra: Option<&str>, label: &str| {
-        let mut all = sets.clone();
+        let mut all = vec!["spacing=0.02", "preset=Wave"];
         all.extend(extra);
         let mut sim = common::sim3("cases3d/hydrostatic.ron", &all);
         let h = measure(&mut sim, 0.6, 1.6, 0.0, 0.2).expect("hydrostatic run");
         report(label, &h);
         h
     };
-    let h = run(
-        Some("mps.surface_pressure=Some((fixed_depth: Some(0.5)))"),
-        "3D, surface pressure at l0/2",
-    );
+    let h = run(None, "3D, preset Wave: surface pressure at l0/2");
     assert!(
         h.mean_error.abs() < 0.01,
         "mean error {} ≥ 1 % of ρgH",
@@ -162,7 +151,10 @@ fn hydrostatic_3d_with_the_surface_pressure_at_half_a_spacing_is_exact() {
     );
     assert_eq!(h.particles_outside, 0);
     assert_eq!(h.wall_corrections, 0, "safety net fired");
-    let plain = run(None, "3D, P = 0 at the top centres");
+    let plain = run(
+        Some("mps.surface_pressure=None"),
+        "3D, preset Wave with P = 0 at the top centres",
+    );
     assert!(
         plain.mean_error < -0.03,
         "P = 0 at the centres no longer reads low ({}): revisit this test",

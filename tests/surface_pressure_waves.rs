@@ -1,7 +1,8 @@
 //! The surface pressure condition on a moving surface: the standing wave of
-//! `cases2d/standing_wave.ron` at L/l0 = 50 with the wave options (the
+//! `cases2d/standing_wave.ron` at L/l0 = 50 with `preset: Wave` (the
 //! still-water and surface options, the depth target,
-//! `MixedRelaxation(time: 0.032)`, midpoint steps).
+//! `MixedRelaxation(time: 0.032)`, midpoint steps) and its surface pressure
+//! set two ways.
 //!
 //! With the distance to the surface taken from each particle's density
 //! deficit (capped at 2 l0), a particle rising out of the top row loses
@@ -18,17 +19,13 @@ mod common;
 fn largest_speeds(surface_pressure: &str) -> (f64, f64) {
     let dir =
         common::tmp::TmpDir::new(&format!("surface_pressure_wave_{}", surface_pressure.len()));
-    let mut sets: Vec<&str> = vec![
+    let sets = [
         "spacing=0.02",
         "time.end=2.5",
-        "time.scheme=Midpoint",
-        "mps.source=MixedRelaxation(time: 0.032)",
-        "mps.depth_target=true",
         "output.vtk=false",
+        "preset=Wave",
         surface_pressure,
     ];
-    sets.extend(common::STILL_WATER_OPTIONS);
-    sets.extend(common::WAVE_SURFACE_OPTIONS);
     let mut sim = common::sim2("cases2d/standing_wave.ron", &sets);
     sim.run(&dir, true).expect("the run completes");
     let (t, speed) = common::probe_series(&dir, "max_speed");
