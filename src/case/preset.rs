@@ -7,7 +7,9 @@
 //! `preset: Wave` and `mps: (gradient: MinPressure)` keeps `MinPressure`
 //! and takes the rest from `Wave`. The fields are those of [`GOVERNED`].
 //! Naming a nested field (`mps.collision.distance`) names its field
-//! (`mps.collision`), which the preset then leaves alone as a whole.
+//! (`mps.collision`), which the preset then leaves alone as a whole; a
+//! whole block by `--set` (`--set mps=(...)`) names all its governed
+//! fields, and those it leaves out keep the schema defaults (Classic).
 
 use super::schema::{Case, CollisionSpec, SurfacePressureSpec};
 use crate::mps::operators::GradientModel;
