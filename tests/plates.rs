@@ -137,7 +137,9 @@ fn dam_break_spills_over_a_plate_but_never_through_it() {
     assert_eq!(crossings, 0, "particles crossed the plate");
     // Nor is water thrown out of the open tank as spray (it would be
     // removed at the domain's top, 0.77 m, five plate heights up): 0 here;
-    // with `preset: Wave` 44 of the 800 particles are (197 of 3200 at a/40).
+    // with `preset: Wave` 44 of the 800 particles are (197 of 3200 at
+    // a/40), with the still-water options 42, with the collision at 0.5 l0
+    // alone 12.
     assert_eq!(sim.removed, 0, "particles thrown out of the tank");
     // The surge runs up the plate and spills over the free edge: the edge
     // treatment must let water round it, not act as a wall to the sky.
