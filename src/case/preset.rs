@@ -122,11 +122,7 @@ impl Preset {
 pub fn named_in_text(text: &str) -> BTreeSet<String> {
     // Unknown fields are skipped: only presence is read here, and the
     // real parse reports any error with its position.
-    let probe: TextProbe = ron::Options::default()
-        .with_default_extension(
-            ron::extensions::Extensions::IMPLICIT_SOME
-                | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
-        )
+    let probe: TextProbe = super::load::ron_options()
         .from_str(text)
         .unwrap_or_default();
     let mut named = BTreeSet::new();
