@@ -96,7 +96,12 @@ fn run(cli: Cli) -> Result<()> {
         if have {
             eprintln!("{name}: reusing {}", probes.display());
         } else {
-            let c = apply_overrides(&case, overrides)?;
+            // Measured on the Classic option set, named so the figures
+            // reproduce whatever the default preset.
+            let pinned: Vec<String> = std::iter::once("preset=Classic".to_string())
+                .chain(overrides.iter().cloned())
+                .collect();
+            let c = apply_overrides(&case, &pinned)?;
             let setup = Setup::<2>::from_case(&c)?;
             eprintln!(
                 "{name}: l0 = {dx} m (a/{:.0}), {} particles, to t = {end} s -> {}",

@@ -97,7 +97,10 @@ fn run_case(case: &Case, ranks: usize, threads: usize, out: &Path) -> Result<Run
     c.arg(repo().join("target/release/mpsbem"))
         .args(["run", case.file, "--quiet", "--out"])
         .arg(out)
-        .args(["--set", "output.vtk=false"]);
+        .args(["--set", "output.vtk=false"])
+        // Measured on the Classic option set, named so the figures
+        // reproduce whatever the default preset.
+        .args(["--set", "preset=Classic"]);
     for s in case.sets {
         c.args(["--set", s]);
     }

@@ -92,7 +92,10 @@ fn run(cli: Cli) -> Result<()> {
     let case_path = root.join("cases2d/hydrostatic.ron");
     let mut outcomes = Vec::new();
     for (label, sets) in VARIANTS {
-        let mut overrides: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        // Measured on the Classic option set, named so the figures
+        // reproduce whatever the default preset.
+        let mut overrides = vec!["preset=Classic".to_string()];
+        overrides.extend(sets.iter().map(|s| s.to_string()));
         overrides.push(format!("time.end={end}"));
         let (case, _) = load_case(&case_path, &overrides)?;
         let sim = Simulation::new(Setup::<2>::from_case(&case)?);

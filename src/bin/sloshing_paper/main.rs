@@ -113,7 +113,13 @@ fn load(case_file: &str, sets: &[String]) -> Result<Case> {
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let case = parse_case(&text, &path.display().to_string())?;
-    apply_overrides(&case, sets)
+    // The paper's figures were measured on the Classic option set: named,
+    // so they reproduce whatever the default preset; a later
+    // `--set preset=...` still overrides it.
+    let pinned: Vec<String> = std::iter::once("preset=Classic".to_string())
+        .chain(sets.iter().cloned())
+        .collect();
+    apply_overrides(&case, &pinned)
 }
 
 /// Runs a case (unless reusing) and returns the columns of its probes.csv.
