@@ -665,6 +665,10 @@ fn out_of_range_model_and_solver_options() {
         ("solver.rel_tol=-1", "solver.rel_tol"),
         ("solver.max_iter=0", "solver.max_iter"),
         ("mps.source=MixedRelaxation(time: 0.0)", "mps.source"),
+        (
+            "mps.source=MixedRelaxation(time: 0.03, max_gamma: 1.5)",
+            "mps.source",
+        ),
     ]
     .iter()
     .enumerate()

@@ -31,8 +31,14 @@ pub enum Preset {
     /// corrected gradient, hydrostatic mirror pressure, shifting 10 with
     /// the surface row shifted along the surface, collision at 0.5 l0, the
     /// surface test at 2.1 l0 with the surface pressure at the top row's
-    /// half spacing, `MixedRelaxation(time: 0.032)`, and the midpoint step
-    /// with the density target by depth. With a far field, or a source
+    /// half spacing, `MixedRelaxation(time: 0.032, max_gamma: 0.075)`, and
+    /// the midpoint step with the density target by depth. The cap on γ
+    /// acts only where the step exceeds 2.4 ms (at the default Courant
+    /// number, spacings over 0.0375 m in 0.5 m of water): at γ = 0.1 the
+    /// density part lifts the surface band of the ten-row piston flume by
+    /// 10–36 mm, at 0.075 by 1.3 mm (`papers/wave_maker/`); the 3D box at
+    /// rest (γ = 0.073) is quiet, and at γ = 0.05 its bottom pressure
+    /// noise rises from 0.08 % to 2 % of ρgH, so the cap is not lower. With a far field, or a source
     /// other than the mixed ones, the step is the predictor and the depth
     /// target is off (the midpoint step is not available there, and under
     /// the predictor the target adds 1 % per period to the hybrid
@@ -77,7 +83,10 @@ impl Preset {
         }
         if free("mps.source") {
             m.source = if wave {
-                SourceTerm::MixedRelaxation { time: 0.032 }
+                SourceTerm::MixedRelaxation {
+                    time: 0.032,
+                    max_gamma: Some(0.075),
+                }
             } else {
                 SourceTerm::Mixed { gamma: 0.01 }
             };

@@ -457,7 +457,8 @@ where
                 );
             }
         }
-        if let crate::mps::params::SourceTerm::MixedRelaxation { time } = case.mps.source {
+        if let crate::mps::params::SourceTerm::MixedRelaxation { time, max_gamma } = case.mps.source
+        {
             if !(time.is_finite() && time > 0.0) {
                 return field_err(
                     "mps.source",
@@ -465,6 +466,16 @@ where
                         "MixedRelaxation(time: {time}) needs a relaxation time > 0 [s], e.g. 20 spacings / sqrt(2 g H)"
                     ),
                 );
+            }
+            if let Some(g) = max_gamma {
+                if !(g > 0.0 && g <= 1.0) {
+                    return field_err(
+                        "mps.source",
+                        format!(
+                            "MixedRelaxation max_gamma {g} must be in (0, 1]: the largest fraction of the density error corrected per step, e.g. 0.05, or None for no cap"
+                        ),
+                    );
+                }
             }
         }
         let sv = &case.solver;

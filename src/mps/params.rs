@@ -38,7 +38,19 @@ pub enum SourceTerm {
     /// Under refinement keep `time` in seconds: the correction per step is
     /// then ∝ 1/time at every spacing, where with a fixed γ at a fixed
     /// Courant number it grows as 1/l0.
-    MixedRelaxation { time: f64 },
+    ///
+    /// `max_gamma` caps γ (default none, i.e. 1): at a coarse spacing the
+    /// default step is long, `Δt / time` large, and the density part then
+    /// lifts the surface band (the piston flume at ten rows, Δt = 3.2 ms:
+    /// with `time: 0.032`, γ = 0.1, the mean level rises 10–36 mm over
+    /// 0.5 m of water; capped at 0.075 it rises 1.3 mm,
+    /// `papers/wave_maker/`). A cap leaves fine runs, where `Δt / time` is
+    /// below it, unchanged.
+    MixedRelaxation {
+        time: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_gamma: Option<f64>,
+    },
     /// Higher-order source of Khayyer & Gotoh (2009, Coastal Eng. 56,
     /// "Modified moving particle semi-implicit methods for the prediction
     /// of 2D wave impact pressure"): the time derivative of the number
@@ -68,11 +80,14 @@ impl SourceTerm {
     }
 
     /// The density part's weight γ of the mixed sources at step `dt`
-    /// (`MixedRelaxation`: `min(dt / time, 1)`); `None` for the others.
+    /// (`MixedRelaxation`: `min(dt / time, max_gamma, 1)`); `None` for the
+    /// others.
     pub fn mixed_gamma(&self, dt: f64) -> Option<f64> {
         match *self {
             SourceTerm::Mixed { gamma } => Some(gamma),
-            SourceTerm::MixedRelaxation { time } => Some((dt / time).min(1.0)),
+            SourceTerm::MixedRelaxation { time, max_gamma } => {
+                Some((dt / time).min(max_gamma.unwrap_or(1.0)).min(1.0))
+            }
             _ => None,
         }
     }
