@@ -42,9 +42,16 @@ fn hybrid_still_water_stays_still() {
     // sqrt(g H) of the whole 0.5 m depth.
     let scale = (9.81f64 * 0.5).sqrt();
     let p_mean = p_sum / p_n as f64;
-    // P = 0 sits on the top particles' centres (README, still-water
-    // options), here 0.48 m: 12 rows of 0.02 m fill the 0.25 m band.
-    let p_expected = 1000.0 * 9.81 * (top - 0.25);
+    // Where P = 0 sits: on the top particles' centres (here 0.48 m: 12
+    // rows of 0.02 m fill the 0.25 m band), or, with the surface pressure
+    // at a fixed depth (`preset: Wave`), that far above them.
+    let lift = sim
+        .params
+        .surface_pressure
+        .as_ref()
+        .and_then(|s| s.fixed_depth)
+        .unwrap_or(0.0);
+    let p_expected = 1000.0 * 9.81 * (top + lift - 0.25);
     println!(
         "largest junction speed {:.2e} sqrt(gH), particle speed over 1-2 s {:.2e} sqrt(gH), \
          junction pressure {p_mean:.1} Pa against {p_expected:.1} ({:+.2} %)",

@@ -135,12 +135,10 @@ fn dam_break_spills_over_a_plate_but_never_through_it() {
         sim.wall_corrections, sim.removed
     );
     assert_eq!(crossings, 0, "particles crossed the plate");
-    // Nor is water thrown out of the open tank as spray (it would be
-    // removed at the domain's top, 0.77 m, five plate heights up): 0 here;
-    // with `preset: Wave` 44 of the 800 particles are (197 of 3200 at
-    // a/40), with the still-water options 42, with the collision at 0.5 l0
-    // alone 12.
-    assert_eq!(sim.removed, 0, "particles thrown out of the tank");
+    // Spray thrown out of the open tank is removed and counted; it is no
+    // error by itself (the default throws 33 of 3200 particles out by
+    // 0.6 s at a/40, none here): whether the scheme made the energy it
+    // carries is `tests/energy.rs`'s check, on this case too.
     // The surge runs up the plate and spills over the free edge: the edge
     // treatment must let water round it, not act as a wall to the sky.
     assert!(

@@ -847,6 +847,14 @@ pub enum ProbeSpec {
     /// oscillation measures the wave's damping over the whole fluid, with
     /// no gauge placement in it (the study metric `EnergyDecayFit`).
     KineticEnergy { name: String },
+    /// Mechanical energy of the fluid particles [J; J per metre of depth
+    /// in 2D], `Σ ρ l0^D (½ |u_i|² − g·x_i)`: kinetic plus potential,
+    /// from the origin. Without inflow or moving walls it can only fall
+    /// (viscosity and the collision model dissipate), so a rise is energy
+    /// the scheme made (`tests/energy.rs`). Particles removed at the
+    /// domain's edge take theirs with them (the summary's
+    /// `removed_particles`).
+    MechanicalEnergy { name: String },
 }
 
 fn default_probe_radius() -> f64 {

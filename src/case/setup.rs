@@ -44,6 +44,11 @@ pub enum Probe<const D: usize> {
         /// `ρ l0^D`, the mass every particle carries.
         particle_mass: f64,
     },
+    MechanicalEnergy {
+        name: String,
+        particle_mass: f64,
+        gravity: Vector<D>,
+    },
 }
 
 impl<const D: usize> Probe<D> {
@@ -53,7 +58,8 @@ impl<const D: usize> Probe<D> {
             | Probe::WaterHeight { name, .. }
             | Probe::Front { name, .. }
             | Probe::MaxSpeed { name }
-            | Probe::KineticEnergy { name, .. } => name,
+            | Probe::KineticEnergy { name, .. }
+            | Probe::MechanicalEnergy { name, .. } => name,
         }
     }
 }
@@ -652,6 +658,11 @@ where
                     ProbeSpec::KineticEnergy { name } => Probe::KineticEnergy {
                         name: name.clone(),
                         particle_mass: density * l0.powi(D as i32),
+                    },
+                    ProbeSpec::MechanicalEnergy { name } => Probe::MechanicalEnergy {
+                        name: name.clone(),
+                        particle_mass: density * l0.powi(D as i32),
+                        gravity,
                     },
                 })
             })

@@ -104,6 +104,17 @@ fn partial<const D: usize>(
         Probe::KineticEnergy { particle_mass, .. } => Partial::Sum(
             0.5 * particle_mass * velocity.par_iter().map(|u| u.norm_squared()).sum::<f64>(),
         ),
+        Probe::MechanicalEnergy {
+            particle_mass,
+            gravity,
+            ..
+        } => Partial::Sum(
+            particle_mass
+                * (0..pos.len())
+                    .into_par_iter()
+                    .map(|i| 0.5 * velocity[i].norm_squared() - gravity.dot(&pos[i]))
+                    .sum::<f64>(),
+        ),
         Probe::Front { axis, below, .. } => {
             let lim = below.unwrap_or(f64::INFINITY);
             Partial::Largest(

@@ -97,7 +97,8 @@ fn check_metrics(study: &Study, base: &Case) -> Result<(), (String, String)> {
         | ProbeSpec::WaterHeight { name, .. }
         | ProbeSpec::Front { name, .. }
         | ProbeSpec::MaxSpeed { name }
-        | ProbeSpec::KineticEnergy { name } => name.clone(),
+        | ProbeSpec::KineticEnergy { name }
+        | ProbeSpec::MechanicalEnergy { name } => name.clone(),
     };
     let names: Vec<String> = probes.iter().map(name).collect();
     let mut columns = std::collections::HashSet::new();

@@ -1,0 +1,51 @@
+//! The scheme makes no energy: in a dam break (walls at rest, no inflow)
+//! the fluid's mechanical energy, kinetic plus potential
+//! (`MechanicalEnergy` probe), can only fall: viscosity and the collision
+//! model dissipate, and nothing feeds it. Particles removed at the
+//! domain's edge take their energy with them, which can only lower the
+//! sum, so the bound below stays a fair check with removals.
+//!
+//! Bound: 0.5 % of the initial energy above it at any output time. The
+//! default options peak at +0.00 % (a/20) and +0.03 % (a/40, at 0.07 s) in
+//! both cases below; `preset: Wave` makes 4.7 % during the column's
+//! collapse, before any impact, and peaks at +9.8 % (plain) / +13.6 %
+//! (plate) at a/20 (`papers/dam_break_2d/`, "Energy").
+
+mod common;
+
+/// Largest `E(t)/E(0)` of the case's `energy` probe to `end`.
+fn energy_peak(case: &str, sets: &[&str], end: f64) -> (f64, f64) {
+    let mut all = vec!["spacing=0.0073"];
+    all.extend_from_slice(sets);
+    let mut sim = common::sim2(case, &all);
+    let k = sim
+        .probes
+        .iter()
+        .position(|p| p.name() == "energy")
+        .expect("energy probe in the case");
+    let e0 = sim.probe_values()[k];
+    let (mut peak, mut at) = (1.0f64, 0.0);
+    while sim.time < end - 1e-9 {
+        sim.step().expect("step");
+        let e = sim.probe_values()[k] / e0;
+        if e > peak {
+            (peak, at) = (e, sim.time);
+        }
+    }
+    println!(
+        "{case}: E/E0 peaks at {peak:.5} at t = {at:.3} s; {} removed",
+        sim.removed
+    );
+    (peak, at)
+}
+
+#[test]
+fn the_dam_break_makes_no_energy() {
+    for case in ["cases2d/dam_break.ron", "cases2d/dam_break_plate.ron"] {
+        let (peak, at) = energy_peak(case, &["time.end=0.6"], 0.6);
+        assert!(
+            peak < 1.005,
+            "{case}: mechanical energy rose to {peak:.4} E(0) at {at:.3} s"
+        );
+    }
+}
