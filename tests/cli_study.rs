@@ -224,7 +224,7 @@ fn bad_study_files_name_the_line_the_field_and_what_is_allowed() {
         &edit("WallTime,", "WallClock,"),
         &[
             "study.ron:14:18: metrics.2: unknown metric `WallClock`",
-            "allowed: Period, Decay, DecayFit, EnergyDecayFit, Hydrostatic, MaxSpeed, ValueAt, WallTime, Steps, Removed, PpeIterations",
+            "allowed: Period, Decay, DecayFit, EnergyDecayFit, Hydrostatic, MaxSpeed, EnergyRise, ValueAt, WallTime, Steps, Removed, PpeIterations",
         ],
     );
     study_fails(

@@ -144,12 +144,16 @@ fn check_metrics(study: &Study, base: &Case) -> Result<(), (String, String)> {
                 MetricSpec::EnergyDecayFit { .. } => {
                     matches!(probe, ProbeSpec::KineticEnergy { .. })
                 }
+                MetricSpec::EnergyRise { .. } => {
+                    matches!(probe, ProbeSpec::MechanicalEnergy { .. })
+                }
                 _ => true,
             };
             if !kind_ok {
                 let kind = match m {
                     MetricSpec::Hydrostatic { .. } => "Pressure",
                     MetricSpec::EnergyDecayFit { .. } => "KineticEnergy",
+                    MetricSpec::EnergyRise { .. } => "MechanicalEnergy",
                     _ => "MaxSpeed",
                 };
                 return Err((path, format!("probe `{wanted}` is not a {kind} probe; add one to the case, e.g. {kind}(name: ...)")));

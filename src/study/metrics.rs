@@ -228,6 +228,18 @@ pub fn maximum(x: &[f64]) -> Result<f64> {
     Ok(x.iter().copied().fold(f64::NEG_INFINITY, f64::max))
 }
 
+/// Largest rise of `x` above its first sample, over the first sample's
+/// magnitude; 0 when it never rises.
+pub fn largest_rise(x: &[f64]) -> Result<f64> {
+    let Some(&x0) = x.first() else {
+        bail!("no samples in the window");
+    };
+    if x0 == 0.0 || !x0.is_finite() {
+        bail!("the first sample is {x0}: no scale for a relative rise");
+    }
+    Ok(x.iter().map(|v| (v - x0) / x0.abs()).fold(0.0, f64::max))
+}
+
 /// `x` at time `at`, linearly interpolated between the two samples around
 /// it (finite samples only, as [`window`] keeps them): output times drift
 /// from the nominal ones by up to a step, so the nearest sample would add
@@ -252,6 +264,21 @@ mod tests {
     use std::f64::consts::PI;
 
     use crate::study::test_uniform as noise;
+
+    #[test]
+    fn largest_rise_is_over_the_first_sample() {
+        let approx = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(approx(
+            largest_rise(&[2.0, 2.1, 1.9, 2.3, 1.0]).unwrap(),
+            0.15
+        ));
+        // Falling only: no rise.
+        assert_eq!(largest_rise(&[2.0, 1.9, 1.5]).unwrap(), 0.0);
+        // A negative start (potential below the origin) scales by its size.
+        assert!(approx(largest_rise(&[-4.0, -3.0]).unwrap(), 0.25));
+        assert!(largest_rise(&[]).is_err());
+        assert!(largest_rise(&[0.0, 1.0]).is_err());
+    }
 
     /// A decaying cosine `h + a e^{−t/τ} cos(2π t/T)` sampled every `dt`,
     /// plus noise of `eps` (relative to a).

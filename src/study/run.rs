@@ -308,6 +308,10 @@ fn measure(
             let umax = metrics::maximum(&u)?;
             vec![umax, umax / (r.g * r.fill_height).sqrt()]
         }
+        MetricSpec::EnergyRise { probe, .. } => {
+            let (_, e) = series(probe)?;
+            vec![metrics::largest_rise(&e)?]
+        }
         MetricSpec::ValueAt { probe, time: at } => {
             vec![metrics::value_at(time, &column(probe)?, *at)?]
         }

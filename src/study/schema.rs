@@ -126,6 +126,17 @@ pub enum MetricSpec {
         #[serde(default)]
         to: Option<f64>,
     },
+    /// Largest rise of a `MechanicalEnergy` probe over its first sample in
+    /// the window, as a fraction of the first sample: energy the scheme
+    /// made where nothing feeds the flow (0 if it only falls). Column
+    /// `energy_rise_<probe>`.
+    EnergyRise {
+        probe: String,
+        #[serde(default)]
+        from: f64,
+        #[serde(default)]
+        to: Option<f64>,
+    },
     /// A probe's value at one time, interpolated between its samples
     /// (e.g. a dam-break front, `ValueAt(probe: "front", time: 0.2)`).
     /// Column `<probe>_at_<time>`.
@@ -189,6 +200,7 @@ impl MetricSpec {
                     format!("max_speed_sqrt_gh_{probe}"),
                 ]
             }
+            MetricSpec::EnergyRise { probe, .. } => vec![format!("energy_rise_{probe}")],
             MetricSpec::ValueAt { probe, time } => vec![format!("{probe}_at_{time}")],
             MetricSpec::WallTime => vec!["wall_seconds".into()],
             MetricSpec::Steps => vec!["steps".into()],
@@ -206,6 +218,7 @@ impl MetricSpec {
             } => gauges.iter().chain(opposite).map(String::as_str).collect(),
             MetricSpec::Hydrostatic { probe, .. }
             | MetricSpec::MaxSpeed { probe, .. }
+            | MetricSpec::EnergyRise { probe, .. }
             | MetricSpec::ValueAt { probe, .. }
             | MetricSpec::EnergyDecayFit { probe, .. } => {
                 vec![probe]
@@ -231,7 +244,8 @@ impl MetricSpec {
             | MetricSpec::DecayFit { from, to, .. }
             | MetricSpec::EnergyDecayFit { from, to, .. }
             | MetricSpec::Hydrostatic { from, to, .. }
-            | MetricSpec::MaxSpeed { from, to, .. } => (*from, to.unwrap_or(f64::INFINITY)),
+            | MetricSpec::MaxSpeed { from, to, .. }
+            | MetricSpec::EnergyRise { from, to, .. } => (*from, to.unwrap_or(f64::INFINITY)),
             _ => (0.0, f64::INFINITY),
         }
     }
