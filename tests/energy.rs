@@ -8,8 +8,8 @@
 //! Bound: 0.5 % of the initial energy above it at any output time. The
 //! default options peak at +0.00 % (a/20) and +0.03 % (a/40, at 0.07 s) in
 //! both cases below; `preset: Wave` makes 4.7 % during the column's
-//! collapse, before any impact, and peaks at +9.8 % (plain) / +13.6 %
-//! (plate) at a/20 (`papers/dam_break_2d/`, "Energy").
+//! collapse, before any impact, and peaks at +9.8 % (plain, in the surge
+//! along the floor) / +13.6 % (plate) at a/20 (`papers/dam_break_2d/`, "Energy").
 
 mod common;
 
