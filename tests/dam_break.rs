@@ -4,7 +4,9 @@
 //! not a fit: in the first instants the column's foot accelerates at most
 //! like free fall, and the front can never outrun the shallow-water (Ritter)
 //! front speed 2 sqrt(g·2a) by more than the start-up; it must also have
-//! moved (the column collapses). The comparison with experiment is in
+//! moved (the column collapses). Nor may the mechanical energy rise above
+//! its start (walls at rest, nothing feeds the flow; bound 0.5 %, as in
+//! `tests/energy.rs`). The comparison with experiment is in
 //! papers/dam_break_2d/.
 
 mod common;
@@ -26,8 +28,18 @@ fn check<const D: usize>(mut sim: Simulation<D>, end: f64) {
     let a = 0.146;
     let g: f64 = 9.81;
     let n = sim.state.particles.len();
-    sim.run_to(end)
-        .unwrap_or_else(|e| panic!("{D}D dam break failed: {e}"));
+    let k = sim
+        .probes
+        .iter()
+        .position(|p| p.name() == "energy")
+        .expect("energy probe in the case");
+    let e0 = sim.probe_values()[k];
+    let mut rise: f64 = 0.0;
+    while sim.time < end - 1e-9 {
+        sim.step()
+            .unwrap_or_else(|e| panic!("{D}D dam break failed: {e}"));
+        rise = rise.max(sim.probe_values()[k] / e0 - 1.0);
+    }
     let p = &sim.state.particles;
     assert_eq!(p.len(), n, "particle count changed");
     let mut ids = p.id.clone();
@@ -50,9 +62,15 @@ fn check<const D: usize>(mut sim: Simulation<D>, end: f64) {
     let t_star = sim.time * (2.0 * g / a).sqrt();
     // Ritter: Z ≤ 1 + 2 T (T in units of sqrt(a/2g), speed 2 sqrt(2 g a)).
     println!(
-        "{D}D: T = {t_star:.3}, front Z = {z:.3} (Ritter bound {:.3}), wall corrections {}",
+        "{D}D: T = {t_star:.3}, front Z = {z:.3} (Ritter bound {:.3}), wall corrections {}, \
+         energy rise {:+.4} %",
         1.0 + 2.0 * t_star,
-        sim.wall_corrections
+        sim.wall_corrections,
+        100.0 * rise
+    );
+    assert!(
+        rise < 0.005,
+        "{D}D mechanical energy rose by {rise:.4} E(0)"
     );
     assert!(z > 1.0 + 0.3 * t_star, "{D}D front {z} did not advance");
     assert!(
