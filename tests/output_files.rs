@@ -232,3 +232,42 @@ fn plot_produces_png() {
     let err = plot_xy(&dir.join("nope").join("a.png"), "t", "x", "y", &[]).unwrap_err();
     assert!(format!("{err:#}").contains("a.png"), "{err:#}");
 }
+
+/// Category names that fit side by side keep the standard picture; long
+/// ones (a study's variant names) are drawn upright below the axis, and
+/// the picture grows to hold them rather than letting them overlap.
+#[test]
+fn categorical_plot_makes_room_for_long_names() {
+    use mpsbem::output::plot::plot_xy_categorical;
+    let dir = tmpdir("plot_categories");
+    let size = |path: &std::path::Path| {
+        let png = std::fs::read(path).unwrap();
+        (
+            u32::from_be_bytes(png[16..20].try_into().unwrap()),
+            u32::from_be_bytes(png[20..24].try_into().unwrap()),
+        )
+    };
+    let pts = vec![(0.0, 1.0), (1.0, 2.0), (2.0, 0.5)];
+    let short: Vec<String> = ["a", "b", "c"].iter().map(|s| s.to_string()).collect();
+    let long: Vec<String> = (0..3)
+        .map(|k| format!("{k:02}_gradient_Corrected_wall_pressure_Hydrostatic_shifting_10"))
+        .collect();
+    let (p_short, p_long) = (dir.join("short.png"), dir.join("long.png"));
+    for (path, labels) in [(&p_short, &short), (&p_long, &long)] {
+        plot_xy_categorical(
+            path,
+            "t",
+            "variant",
+            "y",
+            &[Series::markers("m", pts.clone())],
+            labels,
+        )
+        .unwrap();
+    }
+    assert_eq!(size(&p_short), (1024, 768));
+    let (w, h) = size(&p_long);
+    assert_eq!(w, 1024);
+    // Cut to 48 characters at about 8 px each, below the axis.
+    assert!(h > 768 + 300, "height {h}: no room made for the names");
+    no_tmp_files(&dir);
+}

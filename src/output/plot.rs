@@ -8,6 +8,7 @@
 
 use anyhow::{anyhow, Context, Result};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -154,6 +155,21 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - 0.05 * span, hi + 0.05 * span)
 }
 
+/// Longest category name drawn, in characters.
+const LONGEST_LABEL: usize = 48;
+/// Width of one label character at the 16 px label font, roughly.
+const LABEL_CHAR_PX: f64 = 8.0;
+
+/// `s` cut to `n` characters, with an ellipsis when cut.
+fn shorten(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        return s.to_string();
+    }
+    let mut t: String = s.chars().take(n - 1).collect();
+    t.push('…');
+    t
+}
+
 fn render(
     tmp: &Path,
     size: (u32, u32),
@@ -172,12 +188,34 @@ fn render(
     };
     let (y0, y1) = range(all().map(|p| p.1));
 
+    // Category names that would run into each other across the axis (a
+    // study's variant names) are written upright, cut to LONGEST_LABEL
+    // characters, and the picture grows downward to hold them.
+    let labels: Option<Vec<String>> =
+        categories.map(|c| c.iter().map(|l| shorten(l, LONGEST_LABEL)).collect());
+    let longest = labels
+        .iter()
+        .flatten()
+        .map(|l| l.chars().count())
+        .max()
+        .unwrap_or(0);
+    let upright = labels.as_ref().is_some_and(|c| {
+        let room = (size.0 as f64 - 140.0) / c.len().max(1) as f64;
+        longest as f64 * LABEL_CHAR_PX > room
+    });
+    let label_area = if upright {
+        30 + (longest as f64 * LABEL_CHAR_PX) as u32
+    } else {
+        50
+    };
+    let size = (size.0, size.1 + label_area - 50);
+
     let root = BitMapBackend::new(tmp, size).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 28))
         .margin(20)
-        .x_label_area_size(50)
+        .x_label_area_size(label_area)
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|x| e(&x))?;
@@ -186,7 +224,9 @@ fn render(
     // are twice as many ticks as categories) stay blank.
     let category_label = |x: &f64| -> String {
         let k = x.round();
-        match categories {
+        match &labels {
+            // Upright names are drawn below, each hanging from its tick.
+            Some(_) if upright => String::new(),
             Some(c) if (x - k).abs() < 1e-6 && k >= 0.0 => {
                 c.get(k as usize).cloned().unwrap_or_default()
             }
@@ -202,9 +242,23 @@ fn render(
     mesh.x_desc(x_label)
         .y_desc(y_label)
         .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 20))
-        .draw()
-        .map_err(|x| e(&x))?;
+        .axis_desc_style(("sans-serif", 20));
+    mesh.draw().map_err(|x| e(&x))?;
+    if upright {
+        // Drawn by hand: the mesh centres its labels on the tick, which
+        // for upright text puts half of it inside the plot.
+        let style = TextStyle::from(
+            ("sans-serif", 16)
+                .into_font()
+                .transform(FontTransform::Rotate90),
+        )
+        .pos(Pos::new(HPos::Left, VPos::Center));
+        for (k, name) in labels.iter().flatten().enumerate() {
+            let (px, py) = chart.backend_coord(&(k as f64, y0));
+            root.draw(&Text::new(name.clone(), (px, py + 8), style.clone()))
+                .map_err(|x| e(&x))?;
+        }
+    }
 
     for (i, s) in series.iter().enumerate() {
         let color = PALETTE[i % PALETTE.len()];
