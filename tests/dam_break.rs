@@ -28,18 +28,7 @@ fn check<const D: usize>(mut sim: Simulation<D>, end: f64) {
     let a = 0.146;
     let g: f64 = 9.81;
     let n = sim.state.particles.len();
-    let k = sim
-        .probes
-        .iter()
-        .position(|p| p.name() == "energy")
-        .expect("energy probe in the case");
-    let e0 = sim.probe_values()[k];
-    let mut rise: f64 = 0.0;
-    while sim.time < end - 1e-9 {
-        sim.step()
-            .unwrap_or_else(|e| panic!("{D}D dam break failed: {e}"));
-        rise = rise.max(sim.probe_values()[k] / e0 - 1.0);
-    }
+    let (rise, _) = common::energy_rise_to(&mut sim, end);
     let p = &sim.state.particles;
     assert_eq!(p.len(), n, "particle count changed");
     let mut ids = p.id.clone();

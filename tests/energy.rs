@@ -18,20 +18,8 @@ fn energy_peak(case: &str, sets: &[&str], end: f64) -> (f64, f64) {
     let mut all = vec!["spacing=0.0073"];
     all.extend_from_slice(sets);
     let mut sim = common::sim2(case, &all);
-    let k = sim
-        .probes
-        .iter()
-        .position(|p| p.name() == "energy")
-        .expect("energy probe in the case");
-    let e0 = sim.probe_values()[k];
-    let (mut peak, mut at) = (1.0f64, 0.0);
-    while sim.time < end - 1e-9 {
-        sim.step().expect("step");
-        let e = sim.probe_values()[k] / e0;
-        if e > peak {
-            (peak, at) = (e, sim.time);
-        }
-    }
+    let (rise, at) = common::energy_rise_to(&mut sim, end);
+    let peak = 1.0 + rise;
     println!(
         "{case}: E/E0 peaks at {peak:.5} at t = {at:.3} s; {} removed",
         sim.removed

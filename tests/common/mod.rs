@@ -63,6 +63,28 @@ pub fn sim3(path: &str, sets: &[&str]) -> Simulation<3> {
     Simulation::new(setup3(path, sets))
 }
 
+/// Steps `sim` to `end`; returns the largest rise of its `energy` probe
+/// (`MechanicalEnergy`) above the start, as a fraction of it, and when.
+pub fn energy_rise_to<const D: usize>(sim: &mut Simulation<D>, end: f64) -> (f64, f64) {
+    let k = sim
+        .probes
+        .iter()
+        .position(|p| p.name() == "energy")
+        .expect("energy probe in the case");
+    let e0 = sim.probe_values()[k];
+    let (mut rise, mut at) = (0.0f64, 0.0);
+    while sim.time < end - 1e-9 {
+        if let Err(e) = sim.step() {
+            panic!("{D}D step at t = {}: {e}", sim.time);
+        }
+        let r = sim.probe_values()[k] / e0 - 1.0;
+        if r > rise {
+            (rise, at) = (r, sim.time);
+        }
+    }
+    (rise, at)
+}
+
 /// Height of the highest particle centre (the last coordinate).
 pub fn fluid_top<const D: usize>(p: &mpsbem::particles::Particles<D>) -> f64 {
     p.position
