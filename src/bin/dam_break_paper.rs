@@ -13,6 +13,7 @@
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Parser;
 use mpsbem::case::load::apply_overrides;
+use mpsbem::case::preset::{pinned, Preset};
 use mpsbem::case::{parse_case, Setup};
 use mpsbem::output::{plot_xy, read_csv, write_atomic, Series};
 use mpsbem::sim::Simulation;
@@ -96,12 +97,7 @@ fn run(cli: Cli) -> Result<()> {
         if have {
             eprintln!("{name}: reusing {}", probes.display());
         } else {
-            // Measured on the Classic option set, named so the figures
-            // reproduce whatever the default preset.
-            let pinned: Vec<String> = std::iter::once("preset=Classic".to_string())
-                .chain(overrides.iter().cloned())
-                .collect();
-            let c = apply_overrides(&case, &pinned)?;
+            let c = apply_overrides(&case, &pinned(Preset::Classic, overrides))?;
             let setup = Setup::<2>::from_case(&c)?;
             eprintln!(
                 "{name}: l0 = {dx} m (a/{:.0}), {} particles, to t = {end} s -> {}",

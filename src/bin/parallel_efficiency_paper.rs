@@ -18,6 +18,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
+use mpsbem::case::preset::{pinned, Preset};
 use mpsbem::output::{plot_xy, write_atomic, Series};
 use serde_json::Value;
 use std::fmt::Write as _;
@@ -97,12 +98,9 @@ fn run_case(case: &Case, ranks: usize, threads: usize, out: &Path) -> Result<Run
     c.arg(repo().join("target/release/mpsbem"))
         .args(["run", case.file, "--quiet", "--out"])
         .arg(out)
-        .args(["--set", "output.vtk=false"])
-        // Measured on the Classic option set, named so the figures
-        // reproduce whatever the default preset.
-        .args(["--set", "preset=Classic"]);
-    for s in case.sets {
-        c.args(["--set", s]);
+        .args(["--set", "output.vtk=false"]);
+    for s in pinned(Preset::Classic, case.sets) {
+        c.args(["--set", &s]);
     }
     let status = c.status().context("starting mpirun")?;
     if !status.success() {

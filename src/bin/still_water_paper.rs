@@ -11,6 +11,7 @@
 use anyhow::Result;
 use clap::Parser;
 use mpsbem::case::load::load_case;
+use mpsbem::case::preset::{pinned, Preset};
 use mpsbem::case::Setup;
 use mpsbem::output::{plot_xy, write_atomic, Series};
 use mpsbem::sim::Simulation;
@@ -92,10 +93,7 @@ fn run(cli: Cli) -> Result<()> {
     let case_path = root.join("cases2d/hydrostatic.ron");
     let mut outcomes = Vec::new();
     for (label, sets) in VARIANTS {
-        // Measured on the Classic option set, named so the figures
-        // reproduce whatever the default preset.
-        let mut overrides = vec!["preset=Classic".to_string()];
-        overrides.extend(sets.iter().map(|s| s.to_string()));
+        let mut overrides = pinned(Preset::Classic, sets);
         overrides.push(format!("time.end={end}"));
         let (case, _) = load_case(&case_path, &overrides)?;
         let sim = Simulation::new(Setup::<2>::from_case(&case)?);

@@ -21,6 +21,7 @@ use clap::builder::PossibleValuesParser;
 use clap::Parser;
 use mpsbem::bem::signal::{biesel_piston, harmonic, wavenumber};
 use mpsbem::case::load::apply_overrides;
+use mpsbem::case::preset::{pinned, Preset};
 use mpsbem::case::{parse_case, Case, Setup};
 use mpsbem::output::{plot_xy, read_csv, write_json, Series};
 use mpsbem::sim::Simulation;
@@ -142,13 +143,7 @@ fn load(sets: &[String]) -> Result<Case> {
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let case = parse_case(&text, &path.display().to_string())?;
-    // The paper's figures were measured on the Classic option set: named,
-    // so they reproduce whatever the default preset; a later
-    // `--set preset=...` still overrides it.
-    let pinned: Vec<String> = std::iter::once("preset=Classic".to_string())
-        .chain(sets.iter().cloned())
-        .collect();
-    apply_overrides(&case, &pinned)
+    apply_overrides(&case, &pinned(Preset::Classic, sets))
 }
 
 /// What one run measured.

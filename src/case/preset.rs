@@ -127,6 +127,15 @@ impl Preset {
     }
 }
 
+/// `sets` behind `preset=<preset>`: the overrides of a published figure,
+/// which names the option set it was measured on so that it reproduces
+/// whatever the default preset is; a `preset=...` in `sets` still wins.
+pub fn pinned<S: AsRef<str>>(preset: Preset, sets: &[S]) -> Vec<String> {
+    std::iter::once(format!("preset={preset:?}"))
+        .chain(sets.iter().map(|s| s.as_ref().to_string()))
+        .collect()
+}
+
 /// The governed fields a case text names (see [`Case::named`]).
 pub fn named_in_text(text: &str) -> BTreeSet<String> {
     // Unknown fields are skipped: only presence is read here, and the
@@ -240,5 +249,22 @@ mod tests {
         assert!(named_by_override("time.end").is_empty());
         assert!(named_by_override("spacing").is_empty());
         assert_eq!(named_by_override("mps").len(), 9);
+    }
+
+    /// The pinned set parses back to the preset it names, and a preset in
+    /// the figure's own overrides comes after it, so it wins.
+    #[test]
+    fn pinned_overrides_name_the_preset_first() {
+        let text = "(dim: 2, spacing: 0.02, time: (end: 1.0))";
+        let case = super::super::parse_case(text, "inline").expect("parses");
+        for preset in [Preset::Classic, Preset::Wave] {
+            let sets = pinned(preset, &["time.end=2"]);
+            let c = super::super::load::apply_overrides(&case, &sets).expect("applies");
+            assert_eq!(c.preset, preset);
+            assert_eq!(c.time.end, 2.0);
+        }
+        let later = pinned(Preset::Classic, &["preset=Wave"]);
+        let c = super::super::load::apply_overrides(&case, &later).expect("applies");
+        assert_eq!(c.preset, Preset::Wave);
     }
 }

@@ -561,7 +561,7 @@ pub struct MpsSpec {
     /// `MixedRelaxation(time: T)` (the mixed source with its density part
     /// relaxing over T seconds, γ = Δt/T: use it to lower the time step
     /// without raising the spurious speed; `MixedRelaxation(time: T,
-    /// max_gamma: 0.05)` caps γ for coarse runs), `Density` (Koshizuka & Oka
+    /// max_gamma: 0.075)` caps γ for coarse runs), `Density` (Koshizuka & Oka
     /// 1996), `HigherOrder` (Khayyer & Gotoh 2009) and `ErrorCompensating`
     /// (Khayyer & Gotoh 2011); see `mps::params::SourceTerm` for the
     /// equations.

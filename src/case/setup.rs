@@ -478,7 +478,7 @@ where
                     return field_err(
                         "mps.source",
                         format!(
-                            "MixedRelaxation max_gamma {g} must be in (0, 1]: the largest fraction of the density error corrected per step, e.g. 0.05, or None for no cap"
+                            "MixedRelaxation max_gamma {g} must be in (0, 1]: the largest fraction of the density error corrected per step, e.g. 0.075 (the wave preset's), or None for no cap"
                         ),
                     );
                 }

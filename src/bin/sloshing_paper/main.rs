@@ -24,6 +24,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::{Parser, ValueEnum};
 use mpsbem::boundary::motion::Waveform;
 use mpsbem::case::load::apply_overrides;
+use mpsbem::case::preset::{pinned, Preset};
 use mpsbem::case::{parse_case, Case, Setup};
 use mpsbem::output::{plot_xy, read_csv, write_json, Series};
 use mpsbem::sim::Simulation;
@@ -113,13 +114,7 @@ fn load(case_file: &str, sets: &[String]) -> Result<Case> {
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let case = parse_case(&text, &path.display().to_string())?;
-    // The paper's figures were measured on the Classic option set: named,
-    // so they reproduce whatever the default preset; a later
-    // `--set preset=...` still overrides it.
-    let pinned: Vec<String> = std::iter::once("preset=Classic".to_string())
-        .chain(sets.iter().cloned())
-        .collect();
-    apply_overrides(&case, &pinned)
+    apply_overrides(&case, &pinned(Preset::Classic, sets))
 }
 
 /// Runs a case (unless reusing) and returns the columns of its probes.csv.
