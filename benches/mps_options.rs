@@ -49,6 +49,11 @@ const VARIANTS: &[(&str, &[&str])] = &[
     ("gradient=Difference", &["mps.gradient=Difference"]),
     ("gradient=Symmetric", &["mps.gradient=Symmetric"]),
     ("gradient=Corrected", &["mps.gradient=Corrected"]),
+    // The corrective matrix's moment summed in the density walk.
+    (
+        "+ divergence=Corrected",
+        &["mps.gradient=Corrected", "mps.divergence=Corrected"],
+    ),
     (
         "wall_pressure=Hydrostatic",
         &["mps.wall_pressure=Hydrostatic"],

@@ -493,7 +493,7 @@ where
     let named: Vec<&str> = c.named.iter().map(String::as_str).collect();
     writeln!(
         r,
-        "  options             preset {:?} ({}); gradient {:?}, source {:?}, scheme {:?}",
+        "  options             preset {:?} ({}); gradient {:?}, source {:?}, divergence {:?}, scheme {:?}",
         c.preset,
         if named.is_empty() {
             "the case names none of its fields".to_string()
@@ -502,6 +502,7 @@ where
         },
         p.gradient,
         p.source,
+        p.divergence,
         p.scheme
     )?;
     writeln!(

@@ -385,6 +385,13 @@ fn surface_shifting_needs_the_shifting() {
         &["mps.depth_target", "needs the mixed source"],
     );
     set_ok("depth_target_ok", &["mps.depth_target=true"]);
+    // The corrected divergence is the mixed sources' velocity term.
+    set_fails(
+        "divergence_density_source",
+        &["mps.divergence=Corrected", "mps.source=Density"],
+        &["mps.divergence", "velocity divergence of the mixed sources"],
+    );
+    set_ok("divergence_ok", &["mps.divergence=Corrected"]);
     // The midpoint scheme's correction is the mixed source's.
     set_fails(
         "midpoint_density_source",

@@ -5,6 +5,7 @@
 
 use crate::boundary::Slip;
 use crate::mps::operators::GradientModel;
+use crate::mps::params::DivergenceModel;
 use serde::{Deserialize, Serialize};
 
 /// A whole case.
@@ -552,6 +553,11 @@ pub struct MpsSpec {
     /// in the 3D box tank the bottom pressure is 9.8 % low, and in the 2D
     /// circular tank the water churns (see the README).
     pub gradient: GradientModel,
+    /// The mixed sources' velocity divergence: `Difference` (default) or
+    /// `Corrected`, premultiplied by the `Corrected` gradient's
+    /// corrective matrix (`mps::params::DivergenceModel`). Needs `Mixed`
+    /// or `MixedRelaxation`.
+    pub divergence: DivergenceModel,
     /// Set negative PPE pressures to zero. Default true.
     pub clamp_negative_pressure: bool,
     /// Include the mirror of `i` itself in the PPE diagonal (the source
@@ -633,6 +639,7 @@ impl Default for MpsSpec {
             surface_pressure: None,
             collision: Some(CollisionSpec::default()),
             gradient: GradientModel::MinPressure,
+            divergence: DivergenceModel::Difference,
             clamp_negative_pressure: true,
             ppe_self_mirror: false,
             sort_interval: 25,

@@ -424,6 +424,12 @@ where
                 );
             }
         }
+        if m.divergence == crate::mps::params::DivergenceModel::Corrected && !m.source.is_mixed() {
+            return field_err(
+                "mps.divergence",
+                "Corrected is the velocity divergence of the mixed sources: set mps.source to Mixed(gamma: 0.01) or MixedRelaxation(time: ...), or remove divergence".to_string(),
+            );
+        }
         if m.depth_target && !m.source.is_mixed() {
             return field_err(
                 "mps.depth_target",
@@ -705,6 +711,7 @@ where
                 surface_pressure,
                 collision,
                 gradient: m.gradient,
+                divergence: m.divergence,
                 clamp_negative_pressure: m.clamp_negative_pressure,
                 ppe_self_mirror: m.ppe_self_mirror,
                 source: m.source,

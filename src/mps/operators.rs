@@ -7,6 +7,9 @@ use super::neighborhood::Neighborhood;
 use crate::dim::Vector;
 use crate::kernel::{inverse_distance, weight, weight_of_inverse};
 
+/// A `D×D` matrix (the corrective matrix of the `Corrected` gradient).
+pub type Matrix<const D: usize> = nalgebra::SMatrix<f64, D, D>;
+
 /// Gradient model for the pressure gradient.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
 pub enum GradientModel {
@@ -91,7 +94,7 @@ pub fn gradient<const D: usize>(
     let mut weighted = Vector::<D>::zeros(); // Σ c e (or Σ φ_j e for MinPressure)
     let mut directions = Vector::<D>::zeros(); // Σ e, e = r w/|r|²
     let mut min = vi;
-    let mut moment = nalgebra::SMatrix::<f64, D, D>::zeros(); // Σ e⊗r
+    let mut moment = Matrix::<D>::zeros(); // Σ e⊗r
     nb.visit(
         i,
         re,
@@ -119,21 +122,25 @@ pub fn gradient<const D: usize>(
     );
     let g = match model {
         GradientModel::MinPressure => weighted - directions * min,
-        GradientModel::Corrected => {
-            // On a full lattice Σ e⊗r = (n0/D) I, whose inverse has
-            // Frobenius norm sqrt(D)·D/n0; accept the inverse while it is
-            // no more than 5x that (a neighbourhood not too one-sided).
-            let full = n0 / D as f64;
-            match moment.try_inverse() {
-                Some(inv) if inv.norm() * full < 5.0 * (D as f64).sqrt() => {
-                    return inv * weighted;
-                }
-                _ => weighted,
-            }
-        }
+        GradientModel::Corrected => return corrective_inverse(&moment, n0) * weighted,
         _ => weighted,
     };
     g * (D as f64 / n0)
+}
+
+/// The matrix the `Corrected` gradient premultiplies its sum `Σ (φ_j − φ_i)
+/// e_ij` by, given the moment `Σ e⊗r`: its inverse `C_i`, or `D/n0 I`
+/// (the `Difference` gradient) where `C_i` is ill-conditioned. On a full
+/// lattice `Σ e⊗r = (n0/D) I`, whose inverse has Frobenius norm
+/// `sqrt(D)·D/n0`; the inverse is accepted while it is no more than 5x
+/// that (a neighbourhood not too one-sided).
+#[inline]
+pub fn corrective_inverse<const D: usize>(moment: &Matrix<D>, n0: f64) -> Matrix<D> {
+    let full = n0 / D as f64;
+    match moment.try_inverse() {
+        Some(inv) if inv.norm() * full < 5.0 * (D as f64).sqrt() => inv,
+        _ => Matrix::<D>::identity() * (D as f64 / n0),
+    }
 }
 
 /// `Σ (φ_j − φ_i) w(r_ij)` over real and mirror neighbours: the Laplacian

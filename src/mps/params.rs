@@ -93,6 +93,22 @@ impl SourceTerm {
     }
 }
 
+/// The velocity divergence `∇·u*` of the mixed sources.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
+pub enum DivergenceModel {
+    /// `D/n0 Σ (u_j − u_i)·r_ij w/|r_ij|²`: exact for linear velocity
+    /// where the neighbourhood is full and even. Default.
+    #[default]
+    Difference,
+    /// The same sum premultiplied by the corrective matrix of the
+    /// `Corrected` gradient, `tr(C_i Σ e_ij⊗(u_j − u_i))`: exact for
+    /// linear velocity on any arrangement that gradient accepts. Pairs
+    /// with the `Corrected` gradient, which is otherwise up to twice as
+    /// strong as the divergence it answers where the neighbourhood is
+    /// one-sided (free surface, sheets, spray).
+    Corrected,
+}
+
 /// Pressure carried by mirror images.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
 pub enum WallPressure {
@@ -169,6 +185,8 @@ pub struct MpsParams<const D: usize> {
     pub surface_pressure: Option<super::free_surface::SurfacePressure>,
     pub collision: Option<Collision>,
     pub gradient: GradientModel,
+    /// The mixed sources' velocity divergence ([`DivergenceModel`]).
+    pub divergence: DivergenceModel,
     /// Negative PPE pressures are set to zero before the gradient (tension
     /// would pull particles together and cluster them).
     pub clamp_negative_pressure: bool,

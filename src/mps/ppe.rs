@@ -24,7 +24,8 @@
 //! rows and drops the surface columns (their `P = 0` is known).
 
 use super::neighborhood::Neighborhood;
-use super::params::{MpsParams, SourceTerm};
+use super::operators::{corrective_inverse, Matrix};
+use super::params::{DivergenceModel, MpsParams, SourceTerm};
 use super::sources;
 use crate::dim::Vector;
 use crate::kernel::{inverse_distance, weight_of_inverse};
@@ -111,6 +112,7 @@ pub fn density_and_rows<const D: usize>(
     let self_mirror = params.ppe_self_mirror;
     let compress = params.compressibility * params.density / (dt * dt);
     let div_scale = D as f64 / params.kn.n0;
+    let corrected = params.divergence == DivergenceModel::Corrected;
     // Row-sum form: each row pushes only what its row sum is (the self
     // mirror's weight if asked for, and the compressibility); the stored
     // diagonal is then exactly minus the stored neighbour entries plus
@@ -125,6 +127,9 @@ pub fn density_and_rows<const D: usize>(
         |_, i, cols, vals| {
             let frame = nb.frame(i);
             let mut sample = DensitySample::default();
+            // The corrected divergence's sums: Σ e⊗r and Σ e⊗(u_j − u_i).
+            let mut moment = Matrix::<D>::zeros();
+            let mut velocity_gradient = Matrix::<D>::zeros();
             let mut row_sum = 0.0;
             let mut n_surface = 0.0;
             nb.visit(
@@ -146,6 +151,12 @@ pub fn density_and_rows<const D: usize>(
                             let uj = q.velocity(frame, velocity);
                             let du = uj - velocity[i];
                             sample.velocity_term += match term {
+                                VelocityTerm::Divergence if corrected => {
+                                    let e = q.rel * (w * inv_r * inv_r);
+                                    moment += e * q.rel.transpose();
+                                    velocity_gradient += e * du.transpose();
+                                    0.0
+                                }
                                 VelocityTerm::Divergence => {
                                     du.dot(&q.rel) * w * (inv_r * inv_r) * div_scale
                                 }
@@ -168,6 +179,11 @@ pub fn density_and_rows<const D: usize>(
                     }
                 },
             );
+            if corrected && term == VelocityTerm::Divergence {
+                // ∇·u = tr(C Σ e⊗(u_j − u_i)), C symmetric.
+                let c = corrective_inverse(&moment, params.kn.n0);
+                sample.velocity_term = c.component_mul(&velocity_gradient).sum();
+            }
             cols.push(i as u32);
             vals.push(row_sum + compress);
             sample.n_surface = n_surface as f32;
