@@ -9,8 +9,7 @@
 mod common;
 
 use mpsbem::dim::Vector;
-use mpsbem::linalg::csr::CsrMatrix;
-use mpsbem::mps::ppe::{density_and_rows, VelocityTerm};
+use mpsbem::mps::ppe::VelocityTerm;
 
 /// A deterministic jitter in `[-a, a]`.
 fn jitter(k: usize, a: f64) -> f64 {
@@ -41,17 +40,7 @@ fn divergence_error(divergence: &str, near_top_only: Option<f64>) -> f64 {
         *u = a * x;
     }
     sim.state.refresh_search();
-    let samples = density_and_rows(
-        CsrMatrix::zeros(0, 0),
-        &sim.state.neighborhood(),
-        &sim.params,
-        &sim.state.particles.velocity,
-        VelocityTerm::Divergence,
-        1e-3,
-        sim.state.particles.len(),
-    )
-    .expect("rows")
-    .1;
+    let samples = common::density_samples(&sim, VelocityTerm::Divergence);
     let pos = &sim.state.particles.position;
     let top = pos.iter().map(|x| x[1]).fold(f64::MIN, f64::max);
     let mut worst: f64 = 0.0;

@@ -4,24 +4,13 @@
 
 mod common;
 
-use mpsbem::linalg::csr::CsrMatrix;
 use mpsbem::mps::operators::number_density;
-use mpsbem::mps::ppe::{density_and_rows, surface_radius_in_walk, DensitySample, VelocityTerm};
+use mpsbem::mps::ppe::{surface_radius_in_walk, DensitySample, VelocityTerm};
 use mpsbem::sim::Simulation;
 
 /// The density walk's samples on the initial arrangement.
 fn samples_at_start(sim: &Simulation<2>) -> Vec<DensitySample> {
-    density_and_rows(
-        CsrMatrix::zeros(0, 0),
-        &sim.state.neighborhood(),
-        &sim.params,
-        &sim.state.particles.velocity,
-        VelocityTerm::None,
-        1e-3,
-        sim.state.particles.len(),
-    )
-    .expect("rows")
-    .1
+    common::density_samples(sim, VelocityTerm::None)
 }
 
 /// The walk's surface density equals a separate walk at that radius, on

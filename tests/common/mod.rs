@@ -111,3 +111,22 @@ pub fn largest_in(t: &[f64], values: &[f64], from: f64, to: f64) -> f64 {
         .map(|(_, &v)| v)
         .fold(0.0, f64::max)
 }
+
+/// The PPE walk's samples (`ppe::density_and_rows`) at the simulation's
+/// current positions and velocities, measuring `term`.
+pub fn density_samples<const D: usize>(
+    sim: &Simulation<D>,
+    term: mpsbem::mps::ppe::VelocityTerm,
+) -> Vec<mpsbem::mps::ppe::DensitySample> {
+    mpsbem::mps::ppe::density_and_rows(
+        mpsbem::linalg::csr::CsrMatrix::zeros(0, 0),
+        &sim.state.neighborhood(),
+        &sim.params,
+        &sim.state.particles.velocity,
+        term,
+        1e-3,
+        sim.state.particles.len(),
+    )
+    .expect("rows")
+    .1
+}
