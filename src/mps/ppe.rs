@@ -61,7 +61,9 @@ pub struct DensitySample {
     /// Number density `n*_i` at the number-density radius.
     pub n: f64,
     /// The [`VelocityTerm`] asked for (0 for `None`): `∇·u*`
-    /// (`D/n0 Σ (u_j − u_i)·r_ij w/|r_ij|²`) or `Dn*/Dt`.
+    /// (`D/n0 Σ (u_j − u_i)·r_ij w/|r_ij|²`, or with `mps.divergence:
+    /// Corrected` that sum premultiplied by the corrective matrix,
+    /// `DivergenceModel`) or `Dn*/Dt`.
     pub velocity_term: f64,
     /// Neighbours (real + mirror) within the number-density radius.
     pub count: u32,
