@@ -52,6 +52,7 @@ const STUDY: &str = r#"(
         WallTime,
         Steps,
         PpeIterations,
+        MeanSpeed(probe: "speed"),
     ],
 )
 "#;
@@ -92,6 +93,8 @@ fn study_runs_every_variant_and_keeps_failures_in_their_rows() {
         "wall_seconds",
         "steps",
         "mean_ppe_iterations",
+        "mean_max_speed_speed",
+        "mean_max_speed_sqrt_gh_speed",
     ];
     let mut expected = vec![
         "variant",
@@ -140,6 +143,13 @@ fn study_runs_every_variant_and_keeps_failures_in_their_rows() {
             let v: f64 = r[col(m)].parse().unwrap_or_else(|_| panic!("{m} in {r:?}"));
             assert!(v.is_finite(), "{m} = {v}");
         }
+        // A time mean lies between nothing and the largest sample.
+        let speed = |m: &str| r[col(m)].parse::<f64>().unwrap();
+        assert!(
+            speed("mean_max_speed_speed") >= 0.0
+                && speed("mean_max_speed_speed") <= speed("max_speed_speed"),
+            "{r:?}"
+        );
         let vdir = out.join(&r[0]);
         assert!(
             vdir.join("probes.csv").is_file() && vdir.join("summary.json").is_file(),
@@ -224,7 +234,7 @@ fn bad_study_files_name_the_line_the_field_and_what_is_allowed() {
         &edit("WallTime,", "WallClock,"),
         &[
             "study.ron:14:18: metrics.2: unknown metric `WallClock`",
-            "allowed: Period, Decay, DecayFit, EnergyDecayFit, Hydrostatic, MaxSpeed, EnergyRise, ValueAt, WallTime, Steps, Removed, PpeIterations",
+            "allowed: Period, Decay, DecayFit, EnergyDecayFit, Hydrostatic, MaxSpeed, MeanSpeed, EnergyRise, ValueAt, WallTime, Steps, Removed, PpeIterations",
         ],
     );
     study_fails(

@@ -140,7 +140,9 @@ fn check_metrics(study: &Study, base: &Case) -> Result<(), (String, String)> {
             };
             let kind_ok = match m {
                 MetricSpec::Hydrostatic { .. } => matches!(probe, ProbeSpec::Pressure { .. }),
-                MetricSpec::MaxSpeed { .. } => matches!(probe, ProbeSpec::MaxSpeed { .. }),
+                MetricSpec::MaxSpeed { .. } | MetricSpec::MeanSpeed { .. } => {
+                    matches!(probe, ProbeSpec::MaxSpeed { .. })
+                }
                 MetricSpec::EnergyDecayFit { .. } => {
                     matches!(probe, ProbeSpec::KineticEnergy { .. })
                 }

@@ -11,6 +11,8 @@
 //! - [`pressure_error`]: mean error, RMS error and RMS noise of a pressure
 //!   signal against a reference, as fractions of a scale (ρ g H);
 //! - [`maximum`]: the largest value (spurious speed in still water);
+//! - [`time_mean`]: the trapezoidal time mean (the typical spurious speed,
+//!   where the largest is one spike);
 //! - [`value_at`]: the value at one time, interpolated between samples
 //!   (a dam-break front at a given time).
 
@@ -228,6 +230,23 @@ pub fn maximum(x: &[f64]) -> Result<f64> {
     Ok(x.iter().copied().fold(f64::NEG_INFINITY, f64::max))
 }
 
+/// Trapezoidal time mean of `x` over its samples' span: output times drift
+/// from the nominal interval by up to a step, and a plain sample mean would
+/// weigh the crowded samples more.
+pub fn time_mean(t: &[f64], x: &[f64]) -> Result<f64> {
+    match (t.first(), t.last()) {
+        (Some(&t0), Some(&t1)) if t1 > t0 => {
+            let area: f64 = t
+                .windows(2)
+                .zip(x.windows(2))
+                .map(|(t, x)| 0.5 * (x[0] + x[1]) * (t[1] - t[0]))
+                .sum();
+            Ok(area / (t1 - t0))
+        }
+        _ => bail!("fewer than two samples in the window: no time mean"),
+    }
+}
+
 /// Largest rise of `x` above its first sample, over the first sample's
 /// magnitude; 0 when it never rises.
 pub fn largest_rise(x: &[f64]) -> Result<f64> {
@@ -264,6 +283,17 @@ mod tests {
     use std::f64::consts::PI;
 
     use crate::study::test_uniform as noise;
+
+    #[test]
+    fn time_mean_weighs_samples_by_their_spacing() {
+        // x = t on [0, 2], sampled densely on [0, 1] and sparsely after:
+        // the time mean is 1, the plain sample mean far below it.
+        let t = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 2.0];
+        let m = time_mean(&t, &t).expect("mean");
+        assert!((m - 1.0).abs() < 1e-12, "{m}");
+        assert!(mean(&t) < 0.7);
+        assert!(time_mean(&[1.0], &[3.0]).is_err());
+    }
 
     #[test]
     fn largest_rise_is_over_the_first_sample() {

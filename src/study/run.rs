@@ -308,6 +308,11 @@ fn measure(
             let umax = metrics::maximum(&u)?;
             vec![umax, umax / (r.g * r.fill_height).sqrt()]
         }
+        MetricSpec::MeanSpeed { probe, .. } => {
+            let (t, u) = series(probe)?;
+            let mean = metrics::time_mean(&t, &u)?;
+            vec![mean, mean / (r.g * r.fill_height).sqrt()]
+        }
         MetricSpec::EnergyRise { probe, .. } => {
             let (_, e) = series(probe)?;
             vec![metrics::largest_rise(&e)?]

@@ -126,6 +126,17 @@ pub enum MetricSpec {
         #[serde(default)]
         to: Option<f64>,
     },
+    /// Time mean of a `MaxSpeed` probe in the window (trapezoidal): the
+    /// typical largest speed, where `MaxSpeed` may report one spike.
+    /// Columns `mean_max_speed_<probe>` [m/s] and
+    /// `mean_max_speed_sqrt_gh_<probe>`.
+    MeanSpeed {
+        probe: String,
+        #[serde(default)]
+        from: f64,
+        #[serde(default)]
+        to: Option<f64>,
+    },
     /// Largest rise of a `MechanicalEnergy` probe over its first sample in
     /// the window, as a fraction of the first sample: energy the scheme
     /// made where nothing feeds the flow (0 if it only falls). Column
@@ -200,6 +211,12 @@ impl MetricSpec {
                     format!("max_speed_sqrt_gh_{probe}"),
                 ]
             }
+            MetricSpec::MeanSpeed { probe, .. } => {
+                vec![
+                    format!("mean_max_speed_{probe}"),
+                    format!("mean_max_speed_sqrt_gh_{probe}"),
+                ]
+            }
             MetricSpec::EnergyRise { probe, .. } => vec![format!("energy_rise_{probe}")],
             MetricSpec::ValueAt { probe, time } => vec![format!("{probe}_at_{time}")],
             MetricSpec::WallTime => vec!["wall_seconds".into()],
@@ -218,6 +235,7 @@ impl MetricSpec {
             } => gauges.iter().chain(opposite).map(String::as_str).collect(),
             MetricSpec::Hydrostatic { probe, .. }
             | MetricSpec::MaxSpeed { probe, .. }
+            | MetricSpec::MeanSpeed { probe, .. }
             | MetricSpec::EnergyRise { probe, .. }
             | MetricSpec::ValueAt { probe, .. }
             | MetricSpec::EnergyDecayFit { probe, .. } => {
@@ -245,6 +263,7 @@ impl MetricSpec {
             | MetricSpec::EnergyDecayFit { from, to, .. }
             | MetricSpec::Hydrostatic { from, to, .. }
             | MetricSpec::MaxSpeed { from, to, .. }
+            | MetricSpec::MeanSpeed { from, to, .. }
             | MetricSpec::EnergyRise { from, to, .. } => (*from, to.unwrap_or(f64::INFINITY)),
             _ => (0.0, f64::INFINITY),
         }
