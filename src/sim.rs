@@ -9,6 +9,7 @@
 
 use crate::case::{Probe, Setup};
 use crate::dim::to_xyz;
+use crate::mps::energy_ledger::EnergyLedger;
 use crate::mps::params::MpsParams;
 use crate::mps::pressure::PressureSolver;
 use crate::mps::state::State;
@@ -47,6 +48,9 @@ pub struct Simulation<const D: usize> {
     /// (this rank's; `mps::state::State::remove_escaped`).
     pub removed: u64,
     pub last: StepStats,
+    /// Each part of the step's energy change summed over the run (this
+    /// rank's owned particles; zero unless `params.energy_ledger`).
+    pub energy: EnergyLedger,
     /// The BEM far field below the particles (hybrid cases).
     pub junction: Option<crate::coupling::Junction<D>>,
     /// Wall seconds spent in the junction's two half-steps (far-field
@@ -110,6 +114,7 @@ impl<const D: usize> Simulation<D> {
             wall_corrections: 0,
             removed: 0,
             last: StepStats::default(),
+            energy: EnergyLedger::default(),
         }
     }
 
@@ -211,6 +216,7 @@ impl<const D: usize> Simulation<D> {
         self.waits.add(&stats.waits);
         self.wall_corrections += stats.wall_corrections as u64;
         self.removed += stats.removed as u64;
+        self.energy.add(&stats.energy);
         self.last = stats;
         let owned = ex.owned(self.state.particles.len());
         self.sample_averages(owned);
@@ -262,6 +268,7 @@ impl<const D: usize> Simulation<D> {
             &p.position[..n_owned],
             &p.pressure[..n_owned],
             &p.velocity[..n_owned],
+            &self.energy,
             self.params.spacing,
             comm,
         )
@@ -269,7 +276,7 @@ impl<const D: usize> Simulation<D> {
 
     fn instantaneous(&self, probe: &Probe<D>, particles: &Particles<D>) -> f64 {
         let p = self.carried_probe(probe);
-        output::probes::evaluate(&p, particles, self.params.spacing)
+        output::probes::evaluate(&p, particles, &self.energy, self.params.spacing)
     }
 
     /// Feeds the time-averaged probes their value after a step.

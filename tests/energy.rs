@@ -52,3 +52,75 @@ fn the_dam_break_makes_no_energy() {
 fn the_wave_preset_makes_no_energy_in_the_dam_break() {
     assert_no_energy_made(&["preset=Wave"]);
 }
+
+/// The energy ledger (`EnergyWork` probes, `mps::energy_ledger`) charges
+/// every change of the mechanical energy to one part of the step: its rows
+/// add up to the `MechanicalEnergy` probe's change to the roundoff of the
+/// sums (1e-9 of the energy: a few thousand differences of sums of about a
+/// thousand terms each). Both schemes, with viscosity, collisions (Classic)
+/// and shifting (Wave) acting; the viscous row can only take energy.
+#[test]
+fn the_energy_ledger_adds_up_to_the_mechanical_energy_change() {
+    use mpsbem::case::Probe;
+    use mpsbem::mps::energy_ledger::Mechanism;
+    for preset in ["preset=Classic", "preset=Wave"] {
+        let mut setup = common::setup2(
+            "cases2d/dam_break.ron",
+            &["spacing=0.0073", "fluid.viscosity=1e-4", preset],
+        );
+        // The mechanical energy probe's own particle mass, so the rows
+        // are in its units.
+        let mass = setup
+            .probes
+            .iter()
+            .find_map(|p| match p {
+                Probe::MechanicalEnergy { particle_mass, .. } => Some(*particle_mass),
+                _ => None,
+            })
+            .expect("energy probe in the case");
+        for by in Mechanism::ALL {
+            setup.probes.push(Probe::EnergyWork {
+                name: format!("{by:?}"),
+                particle_mass: mass,
+                by,
+            });
+        }
+        setup.params.energy_ledger = true;
+        let mut sim = mpsbem::sim::Simulation::new(setup);
+        let k = sim
+            .probes
+            .iter()
+            .position(|p| p.name() == "energy")
+            .expect("energy probe in the case");
+        let e0 = sim.probe_values()[k];
+        while sim.time < 0.3 - 1e-9 {
+            if let Err(e) = sim.step() {
+                panic!("{preset}: step at t = {}: {e}", sim.time);
+            }
+        }
+        assert_eq!(
+            sim.removed, 0,
+            "{preset}: a removed particle is not charged"
+        );
+        let v = sim.probe_values();
+        let rows = &v[v.len() - Mechanism::ALL.len()..];
+        let change = v[k] - e0;
+        let charged: f64 = rows.iter().sum();
+        println!("{preset}: ΔE = {change:.6} J, rows {rows:?}");
+        assert!(
+            (charged - change).abs() < 1e-9 * e0,
+            "{preset}: rows add up to {charged:.9} J, the energy changed by {change:.9} J"
+        );
+        let row = |m: Mechanism| rows[Mechanism::ALL.iter().position(|&x| x == m).unwrap()];
+        assert!(
+            row(Mechanism::Viscosity) < 0.0,
+            "{preset}: viscosity made energy"
+        );
+        let acting = if preset.ends_with("Wave") {
+            Mechanism::Shifting
+        } else {
+            Mechanism::Collision
+        };
+        assert!(row(acting) != 0.0, "{preset}: {acting:?} charged nothing");
+    }
+}

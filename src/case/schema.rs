@@ -868,6 +868,18 @@ pub enum ProbeSpec {
     /// domain's edge take theirs with them (the summary's
     /// `removed_particles`).
     MechanicalEnergy { name: String },
+    /// The mechanical energy one part of the step has changed since the
+    /// start [J; J per metre of depth in 2D]: `by` is `Viscosity`,
+    /// `Gravity` (the gravity kick with the drifts: its time integration
+    /// error), `Pressure` (the pressure kick), `Collision`, `Shifting` or
+    /// `Walls` (particles put back inside a wall). One probe per part
+    /// wanted; together they add up to the change of `MechanicalEnergy`,
+    /// so they tell which part damps a wave (`mps::energy_ledger`). Any
+    /// of them costs about nine sums over the particles per step.
+    EnergyWork {
+        name: String,
+        by: crate::mps::energy_ledger::Mechanism,
+    },
 }
 
 fn default_probe_radius() -> f64 {

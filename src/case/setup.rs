@@ -49,6 +49,12 @@ pub enum Probe<const D: usize> {
         particle_mass: f64,
         gravity: Vector<D>,
     },
+    /// Read from the simulation's energy ledger, not from the particles.
+    EnergyWork {
+        name: String,
+        particle_mass: f64,
+        by: crate::mps::energy_ledger::Mechanism,
+    },
 }
 
 impl<const D: usize> Probe<D> {
@@ -59,7 +65,8 @@ impl<const D: usize> Probe<D> {
             | Probe::Front { name, .. }
             | Probe::MaxSpeed { name }
             | Probe::KineticEnergy { name, .. }
-            | Probe::MechanicalEnergy { name, .. } => name,
+            | Probe::MechanicalEnergy { name, .. }
+            | Probe::EnergyWork { name, .. } => name,
         }
     }
 }
@@ -671,6 +678,11 @@ where
                         particle_mass: density * l0.powi(D as i32),
                         gravity,
                     },
+                    ProbeSpec::EnergyWork { name, by } => Probe::EnergyWork {
+                        name: name.clone(),
+                        particle_mass: density * l0.powi(D as i32),
+                        by: *by,
+                    },
                 })
             })
             .collect::<Result<Vec<_>>>()?;
@@ -733,6 +745,7 @@ where
                     None
                 },
                 scheme: case.time.scheme,
+                energy_ledger: probes.iter().any(|p| matches!(p, Probe::EnergyWork { .. })),
             },
             particles,
             markers,

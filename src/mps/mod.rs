@@ -2,6 +2,7 @@
 //! the semi-implicit time step.
 pub mod collision;
 pub mod density_target;
+pub mod energy_ledger;
 pub mod free_surface;
 pub mod memory;
 pub mod neighborhood;

@@ -231,6 +231,9 @@ pub struct MpsParams<const D: usize> {
     pub depth_target: Option<super::free_surface::HalfSpaceProfile>,
     /// Where the pressure is solved in the step ([`TimeScheme`]).
     pub scheme: TimeScheme,
+    /// Charge each part of the step with its energy change
+    /// (`mps::energy_ledger`; on when an `EnergyWork` probe asks).
+    pub energy_ledger: bool,
 }
 
 impl<const D: usize> MpsParams<D> {

@@ -15,6 +15,7 @@
 //! watch, not a repulsive force.
 
 use super::collision;
+use super::energy_ledger::{EnergyLedger, LedgerClock, Mechanism};
 use super::free_surface::{self, Decision, SurfacePressure};
 use super::neighborhood::Neighborhood;
 use super::operators::{
@@ -82,6 +83,8 @@ pub struct StepStats {
     /// The part of `times` spent in communication calls (0 without a
     /// communicator that times them, `parallel::TimedComm`).
     pub waits: PhaseTimes,
+    /// Each part's energy change (zero unless `MpsParams::energy_ledger`).
+    pub energy: EnergyLedger,
 }
 
 /// Why a step failed. The caller still holds the last good state's output.
@@ -160,6 +163,13 @@ pub fn advance_with<const D: usize>(
     let total = state.particles.len();
     let owned = ex.owned(total);
 
+    let mut ledger = LedgerClock::start(
+        params.energy_ledger,
+        &state.particles,
+        owned,
+        params.gravity,
+    );
+
     // 1. Explicit viscosity and gravity at xⁿ.
     let nb = state.neighborhood();
     // The error-compensating source needs n and Dn/Dt at the start of the step.
@@ -181,20 +191,24 @@ pub fn advance_with<const D: usize>(
         vel.par_iter().map(|u| u + g * dt).collect()
     };
     state.particles.velocity = u_star;
+    ledger.charge_explicit(&state.particles, dt);
     ex.vectors(comm, &mut state.particles.velocity);
     // The drift before the solve: the whole step (Predictor) or half of it
     // (Midpoint, the other half after the correction).
     let drift = params.scheme.drift_before_solve() * dt;
     drift_positions(&mut state.particles, drift);
+    ledger.charge(Mechanism::Gravity, &state.particles);
     clock.lap(&mut stats.times.explicit, &mut stats.waits.explicit);
 
     state.refresh_search();
     stats.wall_corrections += keep_inside_walls(state, 0.2 * params.spacing, &*ex);
+    ledger.charge(Mechanism::Walls, &state.particles);
     clock.lap(&mut stats.times.search, &mut stats.waits.search);
 
     // 2. Collisions at x*.
     if let Some(c) = params.collision {
         collision::collide(state, &c, drift, owned, comm, ex);
+        ledger.charge(Mechanism::Collision, &state.particles);
         ex.vectors(comm, &mut state.particles.velocity);
         ex.vectors(comm, &mut state.particles.position);
         clock.lap(&mut stats.times.explicit, &mut stats.waits.explicit);
@@ -379,6 +393,7 @@ pub fn advance_with<const D: usize>(
         None => {
             let du = owned_walk(owned, total, Vector::<D>::zeros(), pressure_change);
             apply_velocity_change(&mut state.particles, &du, moved_by_kick);
+            ledger.charge_kick(Mechanism::Pressure, &state.particles);
         }
         Some(shifting) => {
             let zero = Vector::<D>::zeros();
@@ -395,21 +410,26 @@ pub fn advance_with<const D: usize>(
                 .into_iter()
                 .unzip();
             apply_velocity_change(&mut state.particles, &du, moved_by_kick);
+            ledger.charge_kick(Mechanism::Pressure, &state.particles);
             state
                 .particles
                 .position
                 .par_iter_mut()
                 .zip(shift.par_iter())
                 .for_each(|(x, d)| *x += d);
+            ledger.charge(Mechanism::Shifting, &state.particles);
         }
     }
     if drift < dt {
         // Midpoint: the rest of the drift with the corrected velocity.
         drift_positions(&mut state.particles, dt - drift);
+        ledger.charge(Mechanism::Gravity, &state.particles);
     }
     ex.vectors(comm, &mut state.particles.velocity);
     ex.vectors(comm, &mut state.particles.position);
     stats.wall_corrections += keep_inside_walls(state, 0.2 * params.spacing, &*ex);
+    ledger.charge(Mechanism::Walls, &state.particles);
+    stats.energy = ledger.ledger;
     clock.lap(&mut stats.times.correction, &mut stats.waits.correction);
 
     let check = check_particles(state);

@@ -1,6 +1,8 @@
 //! Probes: pressure at a point, water height at a horizontal position, a
-//! leading edge, the largest particle speed and the kinetic energy. Each is
-//! a reduction over the fluid particles (brute force:
+//! leading edge, the largest particle speed, the kinetic and mechanical
+//! energy, and the energy each part of the step has changed (read from the
+//! run's `EnergyLedger`). Each other one is a reduction over the fluid
+//! particles (brute force:
 //! probes are evaluated only at output times, so O(N) per probe is cheap and
 //! needs no limit on the probe radius). On several ranks each rank reduces
 //! its owned particles and the partial results are combined
@@ -8,17 +10,25 @@
 
 use crate::case::Probe;
 use crate::dim::Vector;
+use crate::mps::energy_ledger::EnergyLedger;
 use crate::parallel::Comm;
 use crate::particles::Particles;
 use rayon::prelude::*;
 
 /// Evaluates one probe. NaN when no particle is in reach (a dry gauge).
-pub fn evaluate<const D: usize>(probe: &Probe<D>, particles: &Particles<D>, l0: f64) -> f64 {
+/// `ledger`: the energy charged so far (`EnergyWork` probes).
+pub fn evaluate<const D: usize>(
+    probe: &Probe<D>,
+    particles: &Particles<D>,
+    ledger: &EnergyLedger,
+    l0: f64,
+) -> f64 {
     let part = partial(
         probe,
         &particles.position,
         &particles.pressure,
         &particles.velocity,
+        ledger,
         l0,
     );
     finish(probe, part, l0)
@@ -27,16 +37,17 @@ pub fn evaluate<const D: usize>(probe: &Probe<D>, particles: &Particles<D>, l0: 
 /// Collective: a probe over the particles of all ranks, each rank giving
 /// its owned ones (`pos`, `pressure`, `velocity` of equal length). The same
 /// value on every rank; equal to [`evaluate`] over all particles up to the
-/// order of the weighted sums' additions.
+/// order of the weighted sums' additions. `ledger`: this rank's.
 pub fn evaluate_in<const D: usize>(
     probe: &Probe<D>,
     pos: &[Vector<D>],
     pressure: &[f64],
     velocity: &[Vector<D>],
+    ledger: &EnergyLedger,
     l0: f64,
     comm: &dyn Comm,
 ) -> f64 {
-    let part = match partial(probe, pos, pressure, velocity, l0) {
+    let part = match partial(probe, pos, pressure, velocity, ledger, l0) {
         Partial::Weighted(sw, swp) => {
             let mut s = [sw, swp];
             comm.sum_f64_slice(&mut s);
@@ -70,6 +81,7 @@ fn partial<const D: usize>(
     pos: &[Vector<D>],
     pressure: &[f64],
     velocity: &[Vector<D>],
+    ledger: &EnergyLedger,
     l0: f64,
 ) -> Partial {
     match probe {
@@ -115,6 +127,9 @@ fn partial<const D: usize>(
                     .map(|i| 0.5 * velocity[i].norm_squared() - gravity.dot(&pos[i]))
                     .sum::<f64>(),
         ),
+        Probe::EnergyWork {
+            particle_mass, by, ..
+        } => Partial::Sum(particle_mass * ledger.get(*by)),
         Probe::Front { axis, below, .. } => {
             let lim = below.unwrap_or(f64::INFINITY);
             Partial::Largest(

@@ -98,7 +98,8 @@ fn check_metrics(study: &Study, base: &Case) -> Result<(), (String, String)> {
         | ProbeSpec::Front { name, .. }
         | ProbeSpec::MaxSpeed { name }
         | ProbeSpec::KineticEnergy { name }
-        | ProbeSpec::MechanicalEnergy { name } => name.clone(),
+        | ProbeSpec::MechanicalEnergy { name }
+        | ProbeSpec::EnergyWork { name, .. } => name.clone(),
     };
     let names: Vec<String> = probes.iter().map(name).collect();
     let mut columns = std::collections::HashSet::new();

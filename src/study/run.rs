@@ -193,7 +193,12 @@ impl Reference {
             .map(|p| {
                 (
                     p.name().to_string(),
-                    crate::output::probes::evaluate(p, &still, s.params.spacing),
+                    crate::output::probes::evaluate(
+                        p,
+                        &still,
+                        &Default::default(),
+                        s.params.spacing,
+                    ),
                 )
             })
             .collect();
