@@ -38,7 +38,13 @@
 //! (default `left_wall/right_wall`; the 3D slab has one gauge per particle
 //! column, `left_y1,..,left_y4/right_y1,..,right_y4`), and `--from`/`--to`
 //! the window [s] (default 0.2 s to the end).
+//!
+//! `--table NAME --budget WAVE:STILL,...` writes `NAME.md` instead: for
+//! each wave variant, where its energy went against a still twin (the
+//! energy columns of `mps::energy_ledger`, `budget.rs`); variants may be
+//! named by their number (`00:01`).
 
+mod budget;
 mod measure;
 
 use anyhow::{bail, Context, Result};
@@ -172,6 +178,11 @@ struct Cli {
     /// End of the measuring window [s] (default the end of the run).
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     to: Option<f64>,
+    /// With --table: instead of measuring, write NAME.md, where
+    /// each wave variant's energy went against its still twin (variant
+    /// directories of --study, WAVE:STILL,...; see `budget.rs`).
+    #[arg(long, value_name = "WAVE:STILL,...", requires = "table")]
+    budget: Option<String>,
 }
 
 fn main() -> ExitCode {
@@ -195,8 +206,12 @@ fn run(cli: Cli) -> Result<()> {
             gauges.to
         );
     }
-    let rows = read_study(&study.join("study.csv"))?;
     std::fs::create_dir_all(&out)?;
+    if let (Some(spec), Some(name)) = (&cli.budget, &table_only) {
+        let pairs = budget::parse_pairs(spec)?;
+        return budget::write_budget(&study, &pairs, gauges.from, TARGET, &out, name);
+    }
+    let rows = read_study(&study.join("study.csv"))?;
     let mut measured = Vec::new();
     for r in &rows {
         let name = r
