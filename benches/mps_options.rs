@@ -80,6 +80,12 @@ const VARIANTS: &[(&str, &[&str])] = &[
     ("depth_target", &["mps.depth_target=true"]),
     // The same walks as the predictor: the second drift is a plain loop.
     ("scheme=Midpoint", &["time.scheme=Midpoint"]),
+    // A diagnostic, not an option of the flow: the energy ledger's nine
+    // sums over the particles per step (any EnergyWork probe turns it on).
+    (
+        "energy ledger",
+        &["output.probes=[EnergyWork(name: \"shift\", by: Shifting)]"],
+    ),
     // The standing wave's set (papers/smoothing_damping/), all at once.
     (
         "wave set",
