@@ -87,11 +87,7 @@ fn the_energy_ledger_adds_up_to_the_mechanical_energy_change() {
         }
         setup.params.energy_ledger = true;
         let mut sim = mpsbem::sim::Simulation::new(setup);
-        let k = sim
-            .probes
-            .iter()
-            .position(|p| p.name() == "energy")
-            .expect("energy probe in the case");
+        let k = common::energy_probe(&sim);
         let e0 = sim.probe_values()[k];
         while sim.time < 0.3 - 1e-9 {
             if let Err(e) = sim.step() {

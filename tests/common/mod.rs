@@ -63,14 +63,18 @@ pub fn sim3(path: &str, sets: &[&str]) -> Simulation<3> {
     Simulation::new(setup3(path, sets))
 }
 
+/// The index of the case's `energy` probe (`MechanicalEnergy`).
+pub fn energy_probe<const D: usize>(sim: &Simulation<D>) -> usize {
+    sim.probes
+        .iter()
+        .position(|p| p.name() == "energy")
+        .expect("energy probe in the case")
+}
+
 /// Steps `sim` to `end`; returns the largest rise of its `energy` probe
 /// (`MechanicalEnergy`) above the start, as a fraction of it, and when.
 pub fn energy_rise_to<const D: usize>(sim: &mut Simulation<D>, end: f64) -> (f64, f64) {
-    let k = sim
-        .probes
-        .iter()
-        .position(|p| p.name() == "energy")
-        .expect("energy probe in the case");
+    let k = energy_probe(sim);
     let e0 = sim.probe_values()[k];
     let (mut rise, mut at) = (0.0f64, 0.0);
     while sim.time < end - 1e-9 {

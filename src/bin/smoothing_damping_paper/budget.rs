@@ -171,6 +171,22 @@ pub fn write_budget(
         .map(|(w, s)| pair(study, w, s, from, period))
         .collect::<Result<Vec<_>>>()?;
     let columns: Vec<String> = rows[0].changes.iter().map(|c| c.0.clone()).collect();
+    // One cell per column: the wave-minus-still change (`still: false`) or
+    // the still run's own rate.
+    let cells = |r: &PairRow, still: bool| -> String {
+        columns
+            .iter()
+            .map(|c| {
+                r.changes
+                    .iter()
+                    .find(|x| &x.0 == c)
+                    .map_or("—".into(), |x| {
+                        format!("{:+.2}", if still { x.2 } else { x.1 })
+                    })
+            })
+            .collect::<Vec<_>>()
+            .join(" | ")
+    };
     let mut md = String::new();
     writeln!(
         md,
@@ -183,38 +199,14 @@ pub fn write_budget(
     )?;
     writeln!(md, "|---|---|{}", "---:|".repeat(columns.len()))?;
     for r in &rows {
-        let cells: Vec<String> = columns
-            .iter()
-            .map(|c| {
-                r.changes
-                    .iter()
-                    .find(|x| &x.0 == c)
-                    .map_or("—".into(), |x| format!("{:+.2}", x.1))
-            })
-            .collect();
-        writeln!(
-            md,
-            "| {} | {:.2}–{:.2} s | {} |",
-            r.wave,
-            r.span.0,
-            r.span.1,
-            cells.join(" | ")
-        )?;
+        let (a, b) = r.span;
+        writeln!(md, "| {} | {a:.2}–{b:.2} s | {} |", r.wave, cells(r, false))?;
     }
     writeln!(md, "\nThe still twins' own change per second [mJ/s]:\n")?;
     writeln!(md, "| still run of | {} |", columns.join(" | "))?;
     writeln!(md, "|---|{}", "---:|".repeat(columns.len()))?;
     for r in &rows {
-        let cells: Vec<String> = columns
-            .iter()
-            .map(|c| {
-                r.changes
-                    .iter()
-                    .find(|x| &x.0 == c)
-                    .map_or("—".into(), |x| format!("{:+.2}", x.2))
-            })
-            .collect();
-        writeln!(md, "| {} | {} |", r.wave, cells.join(" | "))?;
+        writeln!(md, "| {} | {} |", r.wave, cells(r, true))?;
     }
     let path = out.join(format!("{name}.md"));
     write_atomic(&path, md.as_bytes())?;
