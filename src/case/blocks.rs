@@ -67,12 +67,22 @@ fn named_region<'a, const D: usize>(
     }
 }
 
+/// A block's particles, their velocities (the block's `velocity` plus a
+/// standing wave's), and the fluid's bottom and top.
+struct Block<const D: usize> {
+    points: Vec<Vector<D>>,
+    velocities: Vec<Vector<D>>,
+    bottom: f64,
+    top: f64,
+}
+
 fn one_block<const D: usize>(
     block: &BlockSpec,
     path: &str,
     l0: f64,
     walls: &Walls<D>,
-) -> Result<(Vec<Vector<D>>, f64, f64)>
+    g: f64,
+) -> Result<Block<D>>
 where
     Dim<D>: Dimension,
 {
@@ -138,11 +148,19 @@ where
         ),
         None => fill_block(&lo, &hi, l0),
     };
-    if let Some(surface) = &block.surface {
-        let height = hi[D - 1] - lo[D - 1];
-        let wave = super::setup::surface_wave(surface, height, &format!("{path}.surface"))?;
-        wave.displace(&mut pts, lo[D - 1], height);
-    }
+    let uniform = match &block.velocity {
+        Some(v) => vector::<D>(v, &format!("{path}.velocity"))?,
+        None => Vector::<D>::zeros(),
+    };
+    let velocities = match &block.surface {
+        Some(surface) => {
+            let height = hi[D - 1] - lo[D - 1];
+            let wave = super::setup::surface_wave(surface, height, &format!("{path}.surface"))?;
+            let wave_velocity = wave.start(&mut pts, lo[D - 1], height, g);
+            wave_velocity.into_iter().map(|v| v + uniform).collect()
+        }
+        None => vec![uniform; pts.len()],
+    };
     if pts.is_empty() {
         return field_err(
             path,
@@ -169,7 +187,12 @@ where
     }
     if region.is_none() {
         check_box_block(&pts, path, walls)?;
-        return Ok((pts, lo[D - 1], hi[D - 1]));
+        return Ok(Block {
+            points: pts,
+            velocities,
+            bottom: lo[D - 1],
+            top: hi[D - 1],
+        });
     }
     // A region's fluid extends half a spacing beyond its outer particles.
     let (bottom, top) = pts
@@ -177,7 +200,12 @@ where
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(b, t), p| {
             (b.min(p[D - 1] - 0.5 * l0), t.max(p[D - 1] + 0.5 * l0))
         });
-    Ok((pts, bottom, top))
+    Ok(Block {
+        points: pts,
+        velocities,
+        bottom,
+        top,
+    })
 }
 
 /// A box block must stay out of obstacles and, when there are tanks, inside one.
@@ -217,11 +245,13 @@ fn check_box_block<const D: usize>(pts: &[Vector<D>], path: &str, walls: &Walls<
     Ok(())
 }
 
-/// Fills every block of the case.
+/// Fills every block of the case; `g` is the magnitude of gravity (a
+/// standing-wave surface's frequency).
 pub fn fill_blocks<const D: usize>(
     blocks: &[BlockSpec],
     l0: f64,
     walls: &Walls<D>,
+    g: f64,
 ) -> Result<Fluid<D>>
 where
     Dim<D>: Dimension,
@@ -234,15 +264,11 @@ where
     };
     for (b, block) in blocks.iter().enumerate() {
         let path = format!("fluid_blocks.{b}");
-        let (pts, bottom, top) = one_block(block, &path, l0, walls)?;
-        let v = match &block.velocity {
-            Some(v) => vector::<D>(v, &format!("{path}.velocity"))?,
-            None => Vector::<D>::zeros(),
-        };
-        fluid.bottom = fluid.bottom.min(bottom);
-        fluid.top = fluid.top.max(top);
-        fluid.velocities.extend(std::iter::repeat_n(v, pts.len()));
-        fluid.positions.extend(pts);
+        let block = one_block(block, &path, l0, walls, g)?;
+        fluid.bottom = fluid.bottom.min(block.bottom);
+        fluid.top = fluid.top.max(block.top);
+        fluid.velocities.extend(block.velocities);
+        fluid.positions.extend(block.points);
     }
     Ok(fluid)
 }

@@ -482,11 +482,21 @@ pub enum SurfaceSpec {
     /// at n0 to first order in the amplitude and the bottom stays flat. The
     /// horizontal displacement vanishes where `2π x / wavelength + phase`
     /// is a multiple of π: put tank walls there (a crest or a trough).
+    ///
+    /// `time_phase` (ωt₀, radians, default 0) starts the standing wave at
+    /// that point of its cycle: the displacement is scaled by cos ωt₀ and
+    /// the particles move with −ω sin ωt₀ times it (the block's `velocity`
+    /// added), ω² = g k tanh(k h) with the block's height h. Default 0:
+    /// displaced, at rest. `time_phase: 1.5707963` starts from a flat
+    /// lattice with the wave's whole energy kinetic, the left end moving
+    /// down, so a run can tell the wave from its displaced start.
     Cosine {
         amplitude: f64,
         wavelength: f64,
         #[serde(default)]
         phase: f64,
+        #[serde(default)]
+        time_phase: f64,
     },
 }
 

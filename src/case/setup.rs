@@ -236,6 +236,7 @@ pub(super) fn surface_wave(s: &SurfaceSpec, height: f64, path: &str) -> Result<C
         amplitude,
         wavelength,
         phase,
+        time_phase,
     } = *s;
     if !(amplitude.is_finite() && amplitude.abs() < 0.5 * height) {
         return field_err(
@@ -247,10 +248,17 @@ pub(super) fn surface_wave(s: &SurfaceSpec, height: f64, path: &str) -> Result<C
     if !phase.is_finite() {
         return field_err(format!("{path}.phase"), "must be a finite number [rad]");
     }
+    if !time_phase.is_finite() {
+        return field_err(
+            format!("{path}.time_phase"),
+            "must be a finite number [rad], e.g. 1.5707963 for a flat start",
+        );
+    }
     Ok(CosineSurface {
         amplitude,
         wavelength,
         phase,
+        time_phase,
     })
 }
 
@@ -514,7 +522,7 @@ where
         // Walls → markers; fluid blocks → particles.
         let walls = build_walls::<D>(case, l0, base_dir)?;
         let motion = super::motions::build_motions::<D>(case, &walls.markers, &walls.names)?;
-        let fluid = fill_blocks::<D>(&case.fluid_blocks, l0, &walls)?;
+        let fluid = fill_blocks::<D>(&case.fluid_blocks, l0, &walls, gravity.norm())?;
         let (zmin, zmax) = (fluid.bottom, fluid.top);
         let positions = fluid.positions;
         let velocities = fluid.velocities;

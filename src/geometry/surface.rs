@@ -19,33 +19,54 @@
 
 use crate::dim::Vector;
 
-/// A cosine surface `η = amplitude · cos(2π x / wavelength + phase)`.
+/// A cosine surface `η = amplitude · cos(2π x / wavelength + phase)`,
+/// reached at the time phase `time_phase` (ωt₀) of the standing wave's cycle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CosineSurface {
     pub amplitude: f64,
     pub wavelength: f64,
     pub phase: f64,
+    pub time_phase: f64,
 }
 
 impl CosineSurface {
     /// Moves `points` of a block with bottom `bottom` and height `height`
-    /// (vertical = last axis) by the standing wave's displacement.
-    pub fn displace<const D: usize>(&self, points: &mut [Vector<D>], bottom: f64, height: f64) {
+    /// (vertical = last axis) by the standing wave's displacement at its
+    /// time phase, and returns their velocities under gravity of magnitude
+    /// `g` (ω² = g k tanh(k h)). The linear wave's particle paths are
+    /// `ξ(x) cos(ωt + ωt₀)`, so both follow from the one field ξ at the
+    /// lattice point.
+    pub fn start<const D: usize>(
+        &self,
+        points: &mut [Vector<D>],
+        bottom: f64,
+        height: f64,
+        g: f64,
+    ) -> Vec<Vector<D>> {
         let k = 2.0 * std::f64::consts::PI / self.wavelength;
+        let omega = (g * k * (k * height).tanh()).sqrt();
+        let (shift, speed) = (self.time_phase.cos(), -omega * self.time_phase.sin());
         let last = D - 1;
         // cosh(kζ)/sinh(kh) and sinh(kζ)/sinh(kh) in a form that does not
         // overflow for deep blocks (kh of hundreds).
         let denom = 1.0 - (-2.0 * k * height).exp();
-        for p in points.iter_mut() {
-            let zeta = (p[last] - bottom).clamp(0.0, height);
-            let up = (k * (zeta - height)).exp();
-            let down = (-k * (zeta + height)).exp();
-            let (ch, sh) = ((up + down) / denom, (up - down) / denom);
-            let theta = k * p[0] + self.phase;
-            p[0] -= self.amplitude * theta.sin() * ch;
-            p[last] += self.amplitude * theta.cos() * sh;
-        }
+        points
+            .iter_mut()
+            .map(|p| {
+                let zeta = (p[last] - bottom).clamp(0.0, height);
+                let up = (k * (zeta - height)).exp();
+                let down = (-k * (zeta + height)).exp();
+                let (ch, sh) = ((up + down) / denom, (up - down) / denom);
+                let theta = k * p[0] + self.phase;
+                let mut xi = Vector::<D>::zeros();
+                xi[0] = -self.amplitude * theta.sin() * ch;
+                xi[last] = self.amplitude * theta.cos() * sh;
+                *p += xi * shift;
+                xi * speed
+            })
+            .collect()
     }
+
 }
 
 #[cfg(test)]
@@ -58,6 +79,7 @@ mod tests {
             amplitude: 0.01,
             wavelength: 2.0,
             phase: 0.0,
+            time_phase: 0.0,
         }
     }
 
@@ -72,7 +94,7 @@ mod tests {
                 ]
             })
             .collect();
-        w.displace(&mut pts, 0.0, 0.5);
+        w.start(&mut pts, 0.0, 0.5, 9.81);
         for pair in pts.chunks(2) {
             let x0 = pair[1][0]; // bottom points move only horizontally
             let eta = 0.01 * (std::f64::consts::PI * x0).cos();
@@ -96,7 +118,7 @@ mod tests {
                 ]
             })
             .collect();
-        w.displace(&mut wall, 0.0, 0.5);
+        w.start(&mut wall, 0.0, 0.5, 9.81);
         for p in &wall {
             assert!(p[0].abs() < 1e-15 || (p[0] - 1.0).abs() < 1e-15, "{p:?}");
         }
@@ -112,7 +134,7 @@ mod tests {
         for (x, z) in [(0.1, 0.1), (0.4, 0.45), (0.8, 0.3)] {
             let d = 1e-3;
             let mut q = corners(x, z, d);
-            w.displace(&mut q, 0.0, 0.5);
+            w.start(&mut q, 0.0, 0.5, 9.81);
             let area = 0.5
                 * (0..4)
                     .map(|i| {
@@ -127,5 +149,38 @@ mod tests {
                 area / (d * d)
             );
         }
+    }
+
+    #[test]
+    fn a_flat_start_holds_the_displaced_starts_energy_as_kinetic_energy() {
+        // Linear theory: a standing wave's energy is ½ ρ g a² L/2 per unit
+        // width, all potential at a crest and all kinetic a quarter period
+        // later. A midpoint-rule sum of ½ |v|² over a fine lattice of the
+        // tank (L = 1, h = 0.5) must give ½ g a² L/2 per unit density.
+        let w = CosineSurface {
+            time_phase: 0.5 * std::f64::consts::PI,
+            ..wave()
+        };
+        let (nx, nz) = (200, 100);
+        let d = 1.0 / nx as f64;
+        let lattice: Vec<Vector<2>> = (0..nx)
+            .flat_map(|i| {
+                (0..nz).map(move |j| Vector::<2>::new((i as f64 + 0.5) * d, (j as f64 + 0.5) * d))
+            })
+            .collect();
+        let mut pts = lattice.clone();
+        let v = w.start(&mut pts, 0.0, 0.5, 9.81);
+        for (p, q) in pts.iter().zip(&lattice) {
+            assert!((p - q).norm() < 1e-15, "a flat start moved {q:?} to {p:?}");
+        }
+        let kinetic: f64 = v.iter().map(|v| 0.5 * v.norm_squared() * d * d).sum();
+        let potential = 0.5 * 9.81 * 0.01f64.powi(2) * 0.5;
+        assert!(
+            (kinetic / potential - 1.0).abs() < 1e-3,
+            "kinetic {kinetic} against {potential}"
+        );
+        // The left end (the crest of η) moves down first.
+        let top_left = v[nz - 1];
+        assert!(top_left[1] < 0.0, "{top_left:?}");
     }
 }
