@@ -91,3 +91,65 @@ fn standing_wave_period_matches_linear_theory() {
         fit.period()
     );
 }
+
+/// The same wave started a quarter period later (`time_phase: π/2`): a flat
+/// lattice moving with the linear wave's velocity field, run with `preset:
+/// Wave` (the standing wave's set). Its kinetic energy
+/// at t = 0 is the wave's `ρ g a² L / 4` (a midpoint sum of a smooth field
+/// over 100 × 50 cells: the 0.5 % bound is the lattice's quadrature error
+/// with margin), and the surface at the walls (the antisymmetric part of
+/// the two gauges, free of the level's drift) then reaches its trough, `−a`
+/// at the left wall, `T/4` after the start: depth within 3 % (the period
+/// test's start-up bound above) and time within 2 % of T.
+#[test]
+fn a_flat_start_reaches_the_trough_a_quarter_period_later() {
+    let (g, h, l, a, rho) = (9.81f64, 0.5f64, 1.0f64, 0.01f64, 1000.0f64);
+    let k = std::f64::consts::PI / l;
+    let period = 2.0 * std::f64::consts::PI / (g * k * (k * h).tanh()).sqrt();
+    let dir = common::tmp::TmpDir::new("standing_wave_flat_start");
+    let mut sim = common::sim2(
+        "cases2d/standing_wave.ron",
+        &[
+            "time.end=0.45",
+            "preset=Wave",
+            "fluid_blocks.0.surface=Cosine(amplitude: 0.01, wavelength: 2.0, time_phase: 1.5707963267948966)",
+        ],
+    );
+    sim.run(&dir, true).expect("the run completes");
+    let (names, rows) = mpsbem::output::read_csv(&dir.join("probes.csv")).unwrap();
+    let col = |name: &str| names.iter().position(|n| n == name).unwrap();
+    let (left, right, kinetic) = (col("left_wall"), col("right_wall"), col("kinetic"));
+    // The antisymmetric part, free of the level's drift.
+    let anti = |r: &Vec<f64>| 0.5 * (r[left] - r[right]);
+    let energy = rho * g * a * a * l / 4.0;
+    let start = rows[0][kinetic];
+    println!("kinetic energy at the start {start:.5} J/m, the wave's {energy:.5} J/m");
+    assert!(
+        (start / energy - 1.0).abs() < 0.005,
+        "kinetic energy {start} J/m against {energy} J/m"
+    );
+    assert!(
+        (rows[0][left] - h).abs() < 1e-6 && (rows[0][right] - h).abs() < 1e-6,
+        "the surface starts flat: {} and {} m",
+        rows[0][left],
+        rows[0][right]
+    );
+    let trough = rows
+        .iter()
+        .min_by(|x, y| anti(x).total_cmp(&anti(y)))
+        .unwrap();
+    let (t, depth) = (trough[0], -anti(trough));
+    println!(
+        "left wall trough {depth:.5} m below still water at {t:.3} s (T/4 = {:.3} s)",
+        period / 4.0
+    );
+    assert!(
+        (depth / a - 1.0).abs() < 0.03,
+        "trough depth {depth} m against {a} m"
+    );
+    assert!(
+        (t - period / 4.0).abs() < 0.02 * period,
+        "trough at {t} s against T/4 = {} s",
+        period / 4.0
+    );
+}

@@ -66,7 +66,6 @@ impl CosineSurface {
             })
             .collect()
     }
-
 }
 
 #[cfg(test)]
