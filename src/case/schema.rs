@@ -601,7 +601,14 @@ pub struct MpsSpec {
     /// sub-surface zigzag at L/l0 = 100 (A = 15 or 20: under 0.01 l0 to
     /// 10 s, against 0.12 l0 at 10 s with A = 10; A = 15 delays it by
     /// about 6 s, not for good) but costs decay (0.32 and 0.55 % per
-    /// period against 0.20 %, `papers/smoothing_damping/`).
+    /// period against 0.20 %, `papers/smoothing_damping/`). With the
+    /// standing wave's midpoint set (the depth target, `MixedRelaxation(
+    /// time: 0.032)`) it is the other way round: A = 20 keeps the
+    /// L/l0 = 160 and 200 waves at their own speed for 12 s, where with
+    /// A = 10 they churn from 6–8 s, and loses less (0.44, 0.15, 0.05 %
+    /// per period at L/l0 = 100, 160, 200 over 12 s); but with `preset:
+    /// Wave` it stirs the still turned square and circle more (0.45
+    /// against 0.34 and 0.080 against 0.055 sqrt(gH)).
     pub shifting: Option<f64>,
     /// Tangential shifting of the free-surface particles, coefficient `A_s`
     /// (needs `shifting`): each flagged particle moves along the surface by
