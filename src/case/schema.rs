@@ -605,8 +605,10 @@ pub struct MpsSpec {
     /// standing wave's midpoint set (the depth target, `MixedRelaxation(
     /// time: 0.032)`) it is the other way round: A = 20 keeps the
     /// L/l0 = 160 and 200 waves at their own speed for 12 s, where with
-    /// A = 10 they churn from 6–8 s, and loses less (0.44, 0.15, 0.05 %
-    /// per period at L/l0 = 100, 160, 200 over 12 s); but with `preset:
+    /// A = 10 they churn from 6–8 s (0.44, 0.15, 0.05 % per period at
+    /// L/l0 = 100, 160, 200 over 12 s, but 0.49 and 0.50 at 120 and 140:
+    /// a late loss of about 1 % per period sets in later the finer the
+    /// run); but with `preset:
     /// Wave` it stirs the still turned square and circle more (0.45
     /// against 0.34 and 0.080 against 0.055 sqrt(gH)).
     pub shifting: Option<f64>,
