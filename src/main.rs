@@ -60,6 +60,12 @@ enum Command {
         /// No progress bars.
         #[arg(long)]
         quiet: bool,
+        /// Reuse each variant's run that an earlier study into the same
+        /// directory finished with exactly the same case (its `case.ron`);
+        /// run the rest. Files the case names (meshes, tables) are not
+        /// compared.
+        #[arg(long)]
+        resume: bool,
     },
     /// Validate a case and print particle counts, constants, time step, memory.
     Check {
@@ -160,7 +166,8 @@ fn dispatch(cmd: Command, ranks: Option<Ranks>) -> Result<()> {
             out,
             jobs,
             quiet,
-        } => run_study(&study, out, jobs, quiet),
+            resume,
+        } => run_study(&study, out, jobs, quiet, resume),
         Command::Check { case, set } => {
             let (c, text) = load_case(&case, &set)?;
             let src = Source {
@@ -183,7 +190,13 @@ fn dispatch(cmd: Command, ranks: Option<Ranks>) -> Result<()> {
 
 /// `mpsbem study`: runs the variants, writes `study.csv` and the plots.
 /// Failed variants are rows with an error, not a failure of the command.
-fn run_study(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, quiet: bool) -> Result<()> {
+fn run_study(
+    file: &Path,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    quiet: bool,
+    resume: bool,
+) -> Result<()> {
     let study = mpsbem::study::load_study(file)?;
     let out = out.unwrap_or_else(|| default_out(file));
     std::fs::create_dir_all(&out)
@@ -207,8 +220,10 @@ fn run_study(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, quiet: bool
         out: out.clone(),
         jobs,
         quiet,
+        resume,
     };
     let rows = mpsbem::study::run_variants(&study, &opts);
+    let reused = rows.iter().filter(|r| r.reused).count();
     let table = mpsbem::study::table::write_table(&study, &rows, &out)?;
     let plots = mpsbem::study::table::write_plots(&study, &rows, &out)?;
     let failed: Vec<String> = study
@@ -219,8 +234,9 @@ fn run_study(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, quiet: bool
         .collect();
     if !quiet {
         eprintln!(
-            "done: {} variant(s), {} with errors; {} and {} plot(s)",
+            "done: {} variant(s), {} reused, {} with errors; {} and {} plot(s)",
             rows.len(),
+            reused,
             failed.len(),
             table.display(),
             plots.len()

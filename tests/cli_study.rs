@@ -181,6 +181,41 @@ fn study_runs_every_variant_and_keeps_failures_in_their_rows() {
             png.display()
         );
     }
+
+    // `--resume` after editing one variant: the untouched finished runs are
+    // measured again from their files (their summaries unchanged, their
+    // rows the same), the edited one runs, the failed ones run and fail.
+    let summary = |k: usize| std::fs::read(out.join(&rows[k][0]).join("summary.json")).unwrap();
+    let before: Vec<Vec<u8>> = [0, 1, 5].map(summary).into();
+    dir.write(
+        "study.ron",
+        &STUDY.replace("\"spacing=0.04\"", "\"spacing=0.05\""),
+    );
+    let again = mpsbem(&[
+        "study",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--resume",
+    ]);
+    let err = text(&again.stderr);
+    assert!(again.status.success(), "resumed study failed:\n{err}");
+    assert!(
+        err.contains("6 variant(s), 3 reused, 2 with errors"),
+        "{err}"
+    );
+    let after: Vec<Vec<u8>> = [0, 1, 5].map(summary).into();
+    assert!(before == after, "a reused run's summary.json was rewritten");
+    let csv2 = std::fs::read_to_string(out.join("study.csv")).unwrap();
+    let rows2: Vec<Vec<String>> = csv2.lines().skip(1).map(split_line).collect();
+    for k in [0, 1, 5] {
+        assert_eq!(rows2[k], rows[k], "reused row {k}");
+    }
+    assert_eq!(rows2[4][col("spacing")], "0.05");
+    assert!(rows2[4][error].is_empty(), "{:?}", rows2[4]);
+    assert!(out.join(&rows2[4][0]).join("case.ron").is_file());
 }
 
 fn study_fails(name: &str, study: &str, needles: &[&str]) -> String {

@@ -7,12 +7,14 @@
 //! | [`load`] | parsing with `file:line:col` messages, checks against the case's probes |
 //! | [`variants`] | the product of `vary` and the explicit variants, their directory names |
 //! | [`run`] | running variants in parallel, one progress bar each, failures kept per row |
+//! | [`resume`] | `--resume`: reusing the finished runs of an interrupted study |
 //! | [`metrics`] | period, decay per period, hydrostatic pressure error, maximum speed |
 //! | [`fit`] | least-squares fit of a damped oscillation: period and decay with standard errors |
 //! | [`table`] | `study.csv` and a PNG per metric |
 pub mod fit;
 pub mod load;
 pub mod metrics;
+pub mod resume;
 pub mod run;
 pub mod schema;
 pub mod table;

@@ -4,7 +4,7 @@
 use super::load::LoadedStudy;
 use super::schema::MetricSpec;
 use super::variants::Variant;
-use super::{fit, metrics};
+use super::{fit, metrics, resume};
 use crate::case::load::apply_overrides;
 use crate::case::{Probe, Setup, Source};
 use crate::dim::{Dim, Dimension};
@@ -26,6 +26,8 @@ pub struct RunOptions {
     /// `cores / min(jobs, variants)` threads (at least one).
     pub jobs: usize,
     pub quiet: bool,
+    /// Reuse each variant's finished run of the same case ([`super::resume`]).
+    pub resume: bool,
 }
 
 /// One row of `study.csv`: the metric columns (NaN where not measured) and
@@ -34,6 +36,8 @@ pub struct RunOptions {
 pub struct Row {
     pub values: Vec<f64>,
     pub error: Option<String>,
+    /// Measured from an earlier finished run (`--resume`), not run again.
+    pub reused: bool,
 }
 
 /// Runs every variant of the study; never stops at a failed one.
@@ -74,10 +78,11 @@ pub fn run_variants(study: &LoadedStudy, opts: &RunOptions) -> Vec<Row> {
                     let v = &study.variants[k];
                     let bar = bars[k].clone();
                     let row = match &pool {
-                        Ok(pool) => pool.install(|| guarded(study, v, &opts.out, bar.clone())),
+                        Ok(pool) => pool.install(|| guarded(study, v, opts, bar.clone())),
                         Err(e) => Row::failed(study, format!("cannot start a thread pool: {e}")),
                     };
                     match &row.error {
+                        None if row.reused => bar.finish_with_message("reused"),
                         None => bar.finish_with_message("done"),
                         Some(e) => bar.abandon_with_message(first_line(e).to_string()),
                     }
@@ -106,6 +111,7 @@ impl Row {
         Row {
             values: vec![f64::NAN; columns(study).len()],
             error: Some(error),
+            reused: false,
         }
     }
 }
@@ -122,9 +128,9 @@ pub fn columns(study: &LoadedStudy) -> Vec<String> {
 
 /// A variant's run with panics turned into its row's error, so one broken
 /// variant cannot take the others down.
-fn guarded(study: &LoadedStudy, v: &Variant, out: &Path, bar: ProgressBar) -> Row {
+fn guarded(study: &LoadedStudy, v: &Variant, opts: &RunOptions, bar: ProgressBar) -> Row {
     let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        run_variant(study, v, out, bar)
+        run_variant(study, v, opts, bar)
     }));
     match run {
         Ok(Ok(row)) => row,
@@ -140,7 +146,12 @@ fn guarded(study: &LoadedStudy, v: &Variant, out: &Path, bar: ProgressBar) -> Ro
     }
 }
 
-fn run_variant(study: &LoadedStudy, v: &Variant, out: &Path, bar: ProgressBar) -> Result<Row> {
+fn run_variant(
+    study: &LoadedStudy,
+    v: &Variant,
+    opts: &RunOptions,
+    bar: ProgressBar,
+) -> Result<Row> {
     let case = apply_overrides(&study.base, &v.sets)?;
     let mut all = study.common.clone();
     all.extend(v.sets.iter().cloned());
@@ -149,10 +160,10 @@ fn run_variant(study: &LoadedStudy, v: &Variant, out: &Path, bar: ProgressBar) -
         text: &study.case_text,
         set: &all,
     };
-    let dir = out.join(&v.name);
+    let dir = opts.out.join(&v.name);
     match case.dim {
-        2 => run_dim::<2>(study, &case, &src, &dir, bar),
-        3 => run_dim::<3>(study, &case, &src, &dir, bar),
+        2 => run_dim::<2>(study, &case, &src, &dir, opts.resume, bar),
+        3 => run_dim::<3>(study, &case, &src, &dir, opts.resume, bar),
         d => bail!("{}: dim: {d} is not supported; use 2 or 3", src.at("dim")),
     }
 }
@@ -216,6 +227,7 @@ fn run_dim<const D: usize>(
     case: &crate::case::Case,
     src: &Source,
     dir: &Path,
+    resume: bool,
     bar: ProgressBar,
 ) -> Result<Row>
 where
@@ -223,10 +235,21 @@ where
 {
     let setup = src.setup::<D>(case)?;
     let reference = Reference::new(&setup);
-    let mut sim = Simulation::new(setup);
-    bar.set_length(progress_length(sim.end_time));
-    bar.set_message("running");
-    let summary = sim.run_with_bar(dir, bar)?;
+    let recorded = resume::case_text(case)?;
+    let earlier = resume
+        .then(|| resume::finished(dir, &recorded, setup.end_time))
+        .flatten();
+    let reused = earlier.is_some();
+    let summary = match earlier {
+        Some(summary) => summary,
+        None => {
+            resume::start(dir, &recorded)?;
+            let mut sim = Simulation::new(setup);
+            bar.set_length(progress_length(sim.end_time));
+            bar.set_message("running");
+            sim.run_with_bar(dir, bar)?
+        }
+    };
     let probes_file = dir.join("probes.csv");
     let (names, rows) = crate::output::read_csv(&probes_file)?;
     let column = |name: &str| -> Result<Vec<f64>> {
@@ -254,6 +277,7 @@ where
     Ok(Row {
         values,
         error: (!errors.is_empty()).then(|| errors.join("; ")),
+        reused,
     })
 }
 
