@@ -352,6 +352,22 @@ fn other_setup_errors_are_located() {
         &edit("end: 0.01", "end: -1.0"),
         &["end.ron:11:12:", "time.end", "positive"],
     );
+    check_fails(
+        "mode_walls",
+        &edit(
+            "WaterHeight(name: \"level\", at: [0.1])",
+            "ModeAmplitude(name: \"mode1\", x: [0.2, 0.0], bottom: 0.0, depth: 0.1)",
+        ),
+        &["mode_walls.ron:16:", "output.probes.1.x", "left < right"],
+    );
+    check_fails(
+        "mode_zero",
+        &edit(
+            "WaterHeight(name: \"level\", at: [0.1])",
+            "ModeAmplitude(name: \"mode0\", x: [0.0, 0.2], bottom: 0.0, depth: 0.1, mode: 0)",
+        ),
+        &["mode_zero.ron:16:", "output.probes.1.mode", "1 or more"],
+    );
 }
 
 /// The surface row's shift is a part of the shifting: asked for alone it

@@ -269,7 +269,7 @@ fn bad_study_files_name_the_line_the_field_and_what_is_allowed() {
         &edit("WallTime,", "WallClock,"),
         &[
             "study.ron:14:18: metrics.2: unknown metric `WallClock`",
-            "allowed: Period, Decay, DecayFit, EnergyDecayFit, Hydrostatic, MaxSpeed, MeanSpeed, EnergyRise, ValueAt, WallTime, Steps, Removed, PpeIterations",
+            "allowed: Period, Decay, DecayFit, EnergyDecayFit, AmplitudeDecay, Hydrostatic, MaxSpeed, MeanSpeed, EnergyRise, ValueAt, WallTime, Steps, Removed, PpeIterations",
         ],
     );
     study_fails(
@@ -328,6 +328,14 @@ fn bad_study_files_name_the_line_the_field_and_what_is_allowed() {
             "EnergyDecayFit(probe: \"speed\")",
         ),
         &["metrics.1.probe: probe `speed` is not a KineticEnergy probe; add one to the case, e.g. KineticEnergy(name: ...)"],
+    );
+    study_fails(
+        "study_amplitude_decay_needs_a_mode_probe",
+        &edit(
+            "MaxSpeed(probe: \"speed\")",
+            "AmplitudeDecay(probe: \"level\", period: 1.0)",
+        ),
+        &["metrics.1.probe: probe `level` is not a ModeAmplitude probe"],
     );
     study_fails(
         "study_empty_values",

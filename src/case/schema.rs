@@ -899,6 +899,31 @@ pub enum ProbeSpec {
         name: String,
         by: crate::mps::energy_ledger::Mechanism,
     },
+    /// Amplitude [m] of a standing wave's linear mode `mode` (default 1)
+    /// along the first axis in a tank spanning `x: [left, right]` with its
+    /// floor at `bottom` and still depth `depth`: φ = cos k(x − left)
+    /// cosh k(y − bottom), k = mode π / (right − left). The surface's part
+    /// a_e comes from where the water is (2 depth × the mean of cos k(x −
+    /// left) over the fluid particles), its motion's part a_v from the
+    /// particle velocities' projection on ∇φ, as the linear wave's a
+    /// sin ωt (ω² = g k tanh k·depth); the probe is √(a_e² + a_v²). For
+    /// the linear wave that is its amplitude at every instant, so its
+    /// decay per period is read off without crests or a fit of the
+    /// oscillation, period by period, and what the wave gives to other
+    /// modes or to noise does not count as amplitude. In 3D the mode is
+    /// uniform across the other horizontal axis.
+    ModeAmplitude {
+        name: String,
+        x: Vec<f64>,
+        bottom: f64,
+        depth: f64,
+        #[serde(default = "default_mode")]
+        mode: u32,
+    },
+}
+
+fn default_mode() -> u32 {
+    1
 }
 
 fn default_probe_radius() -> f64 {

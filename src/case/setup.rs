@@ -55,6 +55,16 @@ pub enum Probe<const D: usize> {
         particle_mass: f64,
         by: crate::mps::energy_ledger::Mechanism,
     },
+    /// See `ProbeSpec::ModeAmplitude`; `k` the wavenumber, `omega` the
+    /// linear frequency from the case's gravity.
+    ModeAmplitude {
+        name: String,
+        left: f64,
+        bottom: f64,
+        depth: f64,
+        k: f64,
+        omega: f64,
+    },
 }
 
 impl<const D: usize> Probe<D> {
@@ -66,7 +76,8 @@ impl<const D: usize> Probe<D> {
             | Probe::MaxSpeed { name }
             | Probe::KineticEnergy { name, .. }
             | Probe::MechanicalEnergy { name, .. }
-            | Probe::EnergyWork { name, .. } => name,
+            | Probe::EnergyWork { name, .. }
+            | Probe::ModeAmplitude { name, .. } => name,
         }
     }
 }
@@ -259,6 +270,56 @@ pub(super) fn surface_wave(s: &SurfaceSpec, height: f64, path: &str) -> Result<C
         wavelength,
         phase,
         time_phase,
+    })
+}
+
+/// A `ModeAmplitude` probe, checked: a tank of positive length, a
+/// positive depth, a mode from 1 and gravity to give the wave a frequency.
+fn mode_amplitude<const D: usize>(
+    name: &str,
+    x: &[f64],
+    bottom: f64,
+    depth: f64,
+    mode: u32,
+    g: f64,
+    path: &str,
+) -> Result<Probe<D>> {
+    let length = match x {
+        [left, right] if left.is_finite() => right - left,
+        _ => f64::NAN,
+    };
+    if !(length.is_finite() && length > 0.0) {
+        return field_err(
+            format!("{path}.x"),
+            format!(
+                "{x:?} must be the tank's [left, right] walls along x, left < right, e.g. [0.0, 1.0]"
+            ),
+        );
+    }
+    if !bottom.is_finite() {
+        return field_err(format!("{path}.bottom"), "must be a finite number [m]");
+    }
+    let depth = positive(depth, &format!("{path}.depth"))?;
+    if mode == 0 {
+        return field_err(
+            format!("{path}.mode"),
+            "must be 1 or more: the number of half wavelengths across the tank",
+        );
+    }
+    if g <= 0.0 {
+        return field_err(
+            format!("{path}.mode"),
+            "needs gravity for the wave's frequency; the case has none",
+        );
+    }
+    let k = mode as f64 * std::f64::consts::PI / length;
+    Ok(Probe::ModeAmplitude {
+        name: name.to_string(),
+        left: x[0],
+        bottom,
+        depth,
+        k,
+        omega: (g * k * (k * depth).tanh()).sqrt(),
     })
 }
 
@@ -691,6 +752,13 @@ where
                         particle_mass: density * l0.powi(D as i32),
                         by: *by,
                     },
+                    ProbeSpec::ModeAmplitude {
+                        name,
+                        x,
+                        bottom,
+                        depth,
+                        mode,
+                    } => mode_amplitude(name, x, *bottom, *depth, *mode, gravity.norm(), &path)?,
                 })
             })
             .collect::<Result<Vec<_>>>()?;

@@ -1,7 +1,7 @@
 //! Probes: pressure at a point, water height at a horizontal position, a
 //! leading edge, the largest particle speed, the kinetic and mechanical
-//! energy, and the energy each part of the step has changed (read from the
-//! run's `EnergyLedger`). Each other one is a reduction over the fluid
+//! energy, the energy each part of the step has changed (read from the
+//! run's `EnergyLedger`), and a standing wave's amplitude in one mode. Each other one is a reduction over the fluid
 //! particles (brute force:
 //! probes are evaluated only at output times, so O(N) per probe is cheap and
 //! needs no limit on the probe radius). On several ranks each rank reduces
@@ -59,6 +59,10 @@ pub fn evaluate_in<const D: usize>(
             comm.sum_f64_slice(&mut s);
             Partial::Sum(s[0])
         }
+        Partial::Mode(mut s) => {
+            comm.sum_f64_slice(&mut s);
+            Partial::Mode(s)
+        }
     };
     finish(probe, part, l0)
 }
@@ -74,6 +78,8 @@ enum Partial {
     Largest(f64),
     /// A plain sum over the particles (0 without particles).
     Sum(f64),
+    /// `ModeAmplitude`: particle count, Σ cos k(x − left), Σ u·∇φ, Σ |∇φ|².
+    Mode([f64; 4]),
 }
 
 fn partial<const D: usize>(
@@ -130,6 +136,23 @@ fn partial<const D: usize>(
         Probe::EnergyWork {
             particle_mass, by, ..
         } => Partial::Sum(particle_mass * ledger.get(*by)),
+        Probe::ModeAmplitude {
+            left, bottom, k, ..
+        } => Partial::Mode(
+            (0..pos.len())
+                .into_par_iter()
+                .map(|i| {
+                    let (x, y) = (k * (pos[i][0] - left), k * (pos[i][D - 1] - bottom));
+                    // ∇φ / k: horizontal along the first axis, vertical last.
+                    let (gx, gy) = (-x.sin() * y.cosh(), x.cos() * y.sinh());
+                    let u = velocity[i][0] * gx + velocity[i][D - 1] * gy;
+                    [1.0, x.cos(), u, gx * gx + gy * gy]
+                })
+                .reduce(
+                    || [0.0; 4],
+                    |a, b| [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]],
+                ),
+        ),
         Probe::Front { axis, below, .. } => {
             let lim = below.unwrap_or(f64::INFINITY);
             Partial::Largest(
@@ -152,6 +175,24 @@ fn finish<const D: usize>(probe: &Probe<D>, part: Partial, l0: f64) -> f64 {
             }
         }
         (_, Partial::Sum(e)) => e,
+        (
+            Probe::ModeAmplitude {
+                depth, k, omega, ..
+            },
+            Partial::Mode([n, cos, u, g2]),
+        ) => {
+            if n == 0.0 || g2 == 0.0 {
+                return f64::NAN;
+            }
+            // ∫ cos k(x − left) over the water is (L/2) a per unit width
+            // and the water's volume L·depth, so a = 2 depth × the mean.
+            let surface = 2.0 * depth * cos / n;
+            // φ = A cosh ky cos kx moves the surface at ȧ = A k sinh(k depth);
+            // the projection is A k.
+            let motion = (u / g2) * (k * depth).sinh() / omega;
+            surface.hypot(motion)
+        }
+        (_, Partial::Mode(_)) => f64::NAN,
         // A speed is its largest value itself (0 without particles).
         (Probe::MaxSpeed { .. }, Partial::Largest(m)) => m,
         (_, Partial::Largest(top)) => {
@@ -169,4 +210,87 @@ fn horizontal_distance<const D: usize>(p: &Vector<D>, at: &[f64]) -> f64 {
         .map(|k| (p[k] - at[k]).powi(2))
         .sum::<f64>()
         .sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::surface::CosineSurface;
+
+    /// A fluid lattice of `n` columns and `n/2` rows filling the tank
+    /// [0, 1] × [0, 0.5] (extruded `across` deep in 3D), started as the
+    /// linear standing wave of amplitude 1 cm at `time_phase`.
+    fn wave<const D: usize>(n: usize, across: usize, time_phase: f64) -> Particles<D> {
+        let d = 1.0 / n as f64;
+        let mut pos = Vec::new();
+        for i in 0..n {
+            for j in 0..n / 2 {
+                for c in 0..across {
+                    let mut p = Vector::<D>::zeros();
+                    p[0] = (i as f64 + 0.5) * d;
+                    if D == 3 {
+                        p[1] = (c as f64 + 0.5) * d;
+                    }
+                    p[D - 1] = (j as f64 + 0.5) * d;
+                    pos.push(p);
+                }
+            }
+        }
+        let surface = CosineSurface {
+            amplitude: 0.01,
+            wavelength: 2.0,
+            phase: 0.0,
+            time_phase,
+        };
+        let velocity = surface.start(&mut pos, 0.0, 0.5, 9.81);
+        let mut p = Particles::<D>::at_rest(pos);
+        p.velocity = velocity;
+        p
+    }
+
+    fn probe<const D: usize>(mode: u32) -> Probe<D> {
+        let k = mode as f64 * std::f64::consts::PI;
+        Probe::ModeAmplitude {
+            name: "a".into(),
+            left: 0.0,
+            bottom: 0.0,
+            depth: 0.5,
+            k,
+            omega: (9.81 * k * (0.5 * k).tanh()).sqrt(),
+        }
+    }
+
+    /// The linear wave's amplitude at every point of its cycle, in 2D and
+    /// 3D, within 0.1 % (the fine lattice reads 1.5e-4); in mode 2 only what a
+    /// first-order displacement of the lattice leaves at second order,
+    /// under k a² (k = π/L: 0.31 mm against the 10 mm wave).
+    #[test]
+    fn mode_amplitude_reads_the_linear_waves_amplitude_at_any_phase() {
+        for phase in [0.0, 0.7, 0.5 * std::f64::consts::PI, 2.5] {
+            let a = evaluate(
+                &probe::<2>(1),
+                &wave::<2>(200, 1, phase),
+                &Default::default(),
+                0.005,
+            );
+            assert!((a / 0.01 - 1.0).abs() < 1e-3, "2D, phase {phase}: {a}");
+            let b = evaluate(
+                &probe::<2>(2),
+                &wave::<2>(200, 1, phase),
+                &Default::default(),
+                0.005,
+            );
+            assert!(
+                b < std::f64::consts::PI * 0.01f64.powi(2),
+                "2D mode 2, phase {phase}: {b}"
+            );
+            let c = evaluate(
+                &probe::<3>(1),
+                &wave::<3>(80, 3, phase),
+                &Default::default(),
+                0.0125,
+            );
+            assert!((c / 0.01 - 1.0).abs() < 1e-3, "3D, phase {phase}: {c}");
+        }
+    }
 }

@@ -99,7 +99,8 @@ fn check_metrics(study: &Study, base: &Case) -> Result<(), (String, String)> {
         | ProbeSpec::MaxSpeed { name }
         | ProbeSpec::KineticEnergy { name }
         | ProbeSpec::MechanicalEnergy { name }
-        | ProbeSpec::EnergyWork { name, .. } => name.clone(),
+        | ProbeSpec::EnergyWork { name, .. }
+        | ProbeSpec::ModeAmplitude { name, .. } => name.clone(),
     };
     let names: Vec<String> = probes.iter().map(name).collect();
     let mut columns = std::collections::HashSet::new();
@@ -150,6 +151,9 @@ fn check_metrics(study: &Study, base: &Case) -> Result<(), (String, String)> {
                 MetricSpec::EnergyRise { .. } => {
                     matches!(probe, ProbeSpec::MechanicalEnergy { .. })
                 }
+                MetricSpec::AmplitudeDecay { .. } => {
+                    matches!(probe, ProbeSpec::ModeAmplitude { .. })
+                }
                 _ => true,
             };
             if !kind_ok {
@@ -157,9 +161,18 @@ fn check_metrics(study: &Study, base: &Case) -> Result<(), (String, String)> {
                     MetricSpec::Hydrostatic { .. } => "Pressure",
                     MetricSpec::EnergyDecayFit { .. } => "KineticEnergy",
                     MetricSpec::EnergyRise { .. } => "MechanicalEnergy",
+                    MetricSpec::AmplitudeDecay { .. } => "ModeAmplitude",
                     _ => "MaxSpeed",
                 };
                 return Err((path, format!("probe `{wanted}` is not a {kind} probe; add one to the case, e.g. {kind}(name: ...)")));
+            }
+            if let MetricSpec::AmplitudeDecay { period, .. } = m {
+                if !(period.is_finite() && *period > 0.0) {
+                    return Err((
+                        format!("metrics.{k}.period"),
+                        format!("{period} is not a period: give the wave's period in seconds, e.g. 1.1818"),
+                    ));
+                }
             }
             if let MetricSpec::ValueAt { time, .. } = m {
                 if !(time.is_finite() && *time >= 0.0) {

@@ -247,6 +247,40 @@ pub fn time_mean(t: &[f64], x: &[f64]) -> Result<f64> {
     }
 }
 
+/// Exponential decay rate δ [1/s] of a positive signal and its standard
+/// error: the least-squares line ln x = c − δ t (an amplitude envelope,
+/// `ModeAmplitude`). A non-positive sample is an error, not skipped: the
+/// wave is gone and no rate describes it.
+pub fn log_rate(t: &[f64], x: &[f64]) -> Result<(f64, f64)> {
+    let n = t.len();
+    if n < 3 {
+        bail!("{n} sample(s) in the window: a rate and its error need at least 3");
+    }
+    if let Some(k) = x.iter().position(|&v| v.is_nan() || v <= 0.0) {
+        bail!("sample at t = {} is {}: no logarithm", t[k], x[k]);
+    }
+    let nf = n as f64;
+    let tm = t.iter().sum::<f64>() / nf;
+    let y: Vec<f64> = x.iter().map(|v| v.ln()).collect();
+    let ym = y.iter().sum::<f64>() / nf;
+    let stt: f64 = t.iter().map(|ti| (ti - tm).powi(2)).sum();
+    if stt <= 0.0 {
+        bail!("every sample at the same time: no rate");
+    }
+    let slope = t
+        .iter()
+        .zip(&y)
+        .map(|(ti, yi)| (ti - tm) * (yi - ym))
+        .sum::<f64>()
+        / stt;
+    let rss: f64 = t
+        .iter()
+        .zip(&y)
+        .map(|(ti, yi)| (yi - ym - slope * (ti - tm)).powi(2))
+        .sum();
+    Ok((-slope, (rss / (nf - 2.0) / stt).sqrt()))
+}
+
 /// Largest rise of `x` above its first sample, over the first sample's
 /// magnitude; 0 when it never rises.
 pub fn largest_rise(x: &[f64]) -> Result<f64> {
@@ -433,5 +467,30 @@ mod tests {
         assert!((value_at(&t, &x, 0.2).unwrap() - 2.0).abs() < 1e-12);
         assert!(value_at(&t, &x, 0.31).is_err());
         assert!(value_at(&[], &[], 0.0).is_err());
+    }
+
+    /// An envelope losing 0.5 % per second with a 0.1 % ripple at twice a
+    /// wave's frequency (what `ModeAmplitude` shows when the run's
+    /// frequency is not quite linear theory's): the rate within 1 % of
+    /// itself, a standard error that covers the ripple's bias, and errors
+    /// for a lost wave and too few samples.
+    #[test]
+    fn log_rate_reads_an_envelopes_decay() {
+        let delta = -(1.0f64 - 0.005).ln();
+        let t: Vec<f64> = (0..=1000).map(|k| k as f64 * 0.01).collect();
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&t| 0.01 * (-delta * t).exp() * (1.0 + 1e-3 * (10.6 * t).cos()))
+            .collect();
+        let (rate, se) = log_rate(&t, &x).unwrap();
+        assert!((rate / delta - 1.0).abs() < 0.01, "{rate} vs {delta}");
+        assert!(
+            se > 0.0 && (rate - delta).abs() < 3.0 * se + 1e-9,
+            "{rate} ± {se}"
+        );
+        let mut gone = x.clone();
+        gone[500] = 0.0;
+        assert!(log_rate(&t, &gone).is_err());
+        assert!(log_rate(&t[..2], &x[..2]).is_err());
     }
 }

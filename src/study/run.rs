@@ -346,6 +346,13 @@ fn measure(
             let (_, e) = series(probe)?;
             vec![metrics::largest_rise(&e)?]
         }
+        MetricSpec::AmplitudeDecay { probe, period, .. } => {
+            let (t, a) = series(probe)?;
+            let (rate, se) = metrics::log_rate(&t, &a)?;
+            // 1 − e^{−δT}; its error through the derivative T e^{−δT}.
+            let decay = 1.0 - (-rate * period).exp();
+            vec![decay, se * period * (-rate * period).exp()]
+        }
         MetricSpec::ValueAt { probe, time: at } => {
             vec![metrics::value_at(time, &column(probe)?, *at)?]
         }
@@ -439,5 +446,39 @@ mod tests {
         };
         let e = measure(&bad, &time, &column, &summary, &reference).unwrap_err();
         assert!(e.to_string().contains("no column z"), "{e}");
+    }
+
+    /// `AmplitudeDecay` turns the envelope's rate into the loss per the
+    /// given period: an envelope losing 1 % per 1.2 s reads 0.01, over a
+    /// window that starts late.
+    #[test]
+    fn amplitude_decay_reports_the_loss_per_period() {
+        let (period, loss): (f64, f64) = (1.2, 0.01);
+        let delta = -(1.0 - loss).ln() / period;
+        let time: Vec<f64> = (0..=800).map(|k| k as f64 * 0.01).collect();
+        let column = |_: &str| -> Result<Vec<f64>> {
+            Ok(time.iter().map(|&t| 0.01 * (-delta * t).exp()).collect())
+        };
+        let spec = MetricSpec::AmplitudeDecay {
+            probe: "mode1".into(),
+            period,
+            name: Some("late".into()),
+            from: 4.0,
+            to: None,
+        };
+        assert_eq!(
+            spec.columns(),
+            ["amplitude_decay_late", "amplitude_decay_se_late"]
+        );
+        let summary = RunSummary::new(1, 1.0, 1, 1, 8.0);
+        let reference = Reference {
+            rho_g: 1.0,
+            g: 1.0,
+            fill_height: 1.0,
+            pressure: HashMap::new(),
+        };
+        let v = measure(&spec, &time, &column, &summary, &reference).unwrap();
+        assert!((v[0] - loss).abs() < 1e-12, "{v:?}");
+        assert!(v[1] >= 0.0 && v[1] < 1e-9, "{v:?}");
     }
 }

@@ -101,6 +101,24 @@ pub enum MetricSpec {
         #[serde(default)]
         target: Option<f64>,
     },
+    /// Decay per period of a `ModeAmplitude` probe: the least-squares
+    /// line through ln a(t) in the window gives the rate δ [1/s], reported
+    /// as the loss per `period` [s], 1 − e^{−δ·period}, with the line's
+    /// standard error (samples taken as independent). The probe holds the
+    /// amplitude at every instant, so a window of one period gives that
+    /// period's loss. `name` (default: the probe) names the columns
+    /// `amplitude_decay_<name>`, `amplitude_decay_se_<name>`, so several
+    /// windows of one probe can be tabulated side by side.
+    AmplitudeDecay {
+        probe: String,
+        period: f64,
+        #[serde(default)]
+        name: Option<String>,
+        #[serde(default)]
+        from: f64,
+        #[serde(default)]
+        to: Option<f64>,
+    },
     /// A `Pressure` probe against hydrostatics, as fractions of ρ g H with H
     /// the fill height (top of the highest fluid block above its lowest
     /// bottom). The reference is ρ g (H − y) averaged with the probe's own
@@ -218,6 +236,13 @@ impl MetricSpec {
                 ]
             }
             MetricSpec::EnergyRise { probe, .. } => vec![format!("energy_rise_{probe}")],
+            MetricSpec::AmplitudeDecay { probe, name, .. } => {
+                let n = name.as_deref().unwrap_or(probe);
+                vec![
+                    format!("amplitude_decay_{n}"),
+                    format!("amplitude_decay_se_{n}"),
+                ]
+            }
             MetricSpec::ValueAt { probe, time } => vec![format!("{probe}_at_{time}")],
             MetricSpec::WallTime => vec!["wall_seconds".into()],
             MetricSpec::Steps => vec!["steps".into()],
@@ -238,6 +263,7 @@ impl MetricSpec {
             | MetricSpec::MeanSpeed { probe, .. }
             | MetricSpec::EnergyRise { probe, .. }
             | MetricSpec::ValueAt { probe, .. }
+            | MetricSpec::AmplitudeDecay { probe, .. }
             | MetricSpec::EnergyDecayFit { probe, .. } => {
                 vec![probe]
             }
@@ -264,7 +290,8 @@ impl MetricSpec {
             | MetricSpec::Hydrostatic { from, to, .. }
             | MetricSpec::MaxSpeed { from, to, .. }
             | MetricSpec::MeanSpeed { from, to, .. }
-            | MetricSpec::EnergyRise { from, to, .. } => (*from, to.unwrap_or(f64::INFINITY)),
+            | MetricSpec::EnergyRise { from, to, .. }
+            | MetricSpec::AmplitudeDecay { from, to, .. } => (*from, to.unwrap_or(f64::INFINITY)),
             _ => (0.0, f64::INFINITY),
         }
     }
