@@ -50,7 +50,7 @@ fn read(path: &Path) -> Result<Run> {
 
 /// Means of `v` over whole periods `[from + kT, from + (k+1)T)` within
 /// the samples, with each window's centre.
-fn period_means(t: &[f64], v: &[f64], from: f64, period: f64) -> Vec<(f64, f64)> {
+pub(crate) fn period_means(t: &[f64], v: &[f64], from: f64, period: f64) -> Vec<(f64, f64)> {
     let end = t.last().copied().unwrap_or(from);
     let mut out = Vec::new();
     let mut a = from;

@@ -39,6 +39,10 @@
 //! column, `left_y1,..,left_y4/right_y1,..,right_y4`), and `--from`/`--to`
 //! the window [s] (default 0.2 s to the end).
 //!
+//! `--table NAME --periods PROBE` writes `NAME.md`, `NAME.csv` and
+//! `NAME.png` instead: each variant's loss of a `ModeAmplitude` column
+//! from each whole period to the next (`periods.rs`).
+//!
 //! `--table NAME --budget WAVE:STILL,...` writes `NAME.md` instead: for
 //! each wave variant, where its energy went against a still twin (the
 //! energy columns of `mps::energy_ledger`, `budget.rs`); variants may be
@@ -46,6 +50,7 @@
 
 mod budget;
 mod measure;
+mod periods;
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
@@ -183,6 +188,16 @@ struct Cli {
     /// directories of --study, WAVE:STILL,...; see `budget.rs`).
     #[arg(long, value_name = "WAVE:STILL,...", requires = "table")]
     budget: Option<String>,
+    /// With --table: instead of measuring, write NAME.md, NAME.csv and
+    /// NAME.png, the loss per period of this ModeAmplitude column for each
+    /// variant (`periods.rs`), periods counted from --from.
+    #[arg(
+        long,
+        value_name = "PROBE",
+        requires = "table",
+        conflicts_with = "budget"
+    )]
+    periods: Option<String>,
 }
 
 fn main() -> ExitCode {
@@ -210,6 +225,9 @@ fn run(cli: Cli) -> Result<()> {
     if let (Some(spec), Some(name)) = (&cli.budget, &table_only) {
         let pairs = budget::parse_pairs(spec)?;
         return budget::write_budget(&study, &pairs, gauges.from, TARGET, &out, name);
+    }
+    if let (Some(probe), Some(name)) = (&cli.periods, &table_only) {
+        return periods::write_periods(&study, probe, gauges.from, TARGET, &out, name);
     }
     let rows = read_study(&study.join("study.csv"))?;
     let mut measured = Vec::new();
