@@ -64,19 +64,24 @@ fn study_dir(name: &str, study: &str) -> (TmpDir, std::path::PathBuf) {
     (dir, file)
 }
 
-#[test]
-fn study_runs_every_variant_and_keeps_failures_in_their_rows() {
-    let (dir, file) = study_dir("study_tiny", STUDY);
-    let out = dir.join("out");
-    let run = mpsbem(&[
+/// `mpsbem study FILE --out OUT --jobs 2 FLAG`.
+fn run_study(file: &std::path::Path, out: &std::path::Path, flag: &str) -> Output {
+    mpsbem(&[
         "study",
         file.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
         "--jobs",
         "2",
-        "--quiet",
-    ]);
+        flag,
+    ])
+}
+
+#[test]
+fn study_runs_every_variant_and_keeps_failures_in_their_rows() {
+    let (dir, file) = study_dir("study_tiny", STUDY);
+    let out = dir.join("out");
+    let run = run_study(&file, &out, "--quiet");
     let err = text(&run.stderr);
     assert!(run.status.success(), "study failed:\n{err}");
     assert!(!err.contains("panicked"), "{err}");
@@ -191,15 +196,7 @@ fn study_runs_every_variant_and_keeps_failures_in_their_rows() {
         "study.ron",
         &STUDY.replace("\"spacing=0.04\"", "\"spacing=0.05\""),
     );
-    let again = mpsbem(&[
-        "study",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--jobs",
-        "2",
-        "--resume",
-    ]);
+    let again = run_study(&file, &out, "--resume");
     let err = text(&again.stderr);
     assert!(again.status.success(), "resumed study failed:\n{err}");
     assert!(

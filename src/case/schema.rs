@@ -607,8 +607,9 @@ pub struct MpsSpec {
     /// L/l0 = 160 and 200 waves at their own speed for 12 s, where with
     /// A = 10 they churn from 6–8 s (0.44, 0.15, 0.05 % per period at
     /// L/l0 = 100, 160, 200 over 12 s, but 0.49 and 0.50 at 120 and 140:
-    /// a late loss of about 1 % per period sets in later the finer the
-    /// run); but with `preset:
+    /// a late loss sets in later the finer the run, which is the time
+    /// step shrinking with l0: at Courant 0.1 the loss per period is
+    /// steady, 0.07–0.19 % at L/l0 = 80 to 160); but with `preset:
     /// Wave` it stirs the still turned square and circle more (0.45
     /// against 0.34 and 0.080 against 0.055 sqrt(gH)).
     pub shifting: Option<f64>,

@@ -383,6 +383,18 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
+    /// A run summary and reference of unit scales for metrics that read
+    /// neither.
+    fn unit_run() -> (RunSummary, Reference) {
+        let reference = Reference {
+            rho_g: 1.0,
+            g: 1.0,
+            fill_height: 1.0,
+            pressure: HashMap::new(),
+        };
+        (RunSummary::new(1, 1.0, 1, 1, 8.0), reference)
+    }
+
     /// `DecayFit` reads its gauge groups, takes the antisymmetric part and
     /// fills its columns in the documented order: a wave decaying by 1 %
     /// per period at T = 1.2 s on the left, its mirror image plus a level
@@ -422,13 +434,7 @@ mod tests {
                 "fit_decay_se_anti"
             ]
         );
-        let summary = RunSummary::new(1, 1.0, 1, 1, 8.0);
-        let reference = Reference {
-            rho_g: 1.0,
-            g: 1.0,
-            fill_height: 1.0,
-            pressure: HashMap::new(),
-        };
+        let (summary, reference) = unit_run();
         let v = measure(&spec, &time, &column, &summary, &reference).unwrap();
         assert_eq!(v.len(), 5);
         assert!((v[0] - period).abs() < 1e-9, "{v:?}");
@@ -470,13 +476,7 @@ mod tests {
             spec.columns(),
             ["amplitude_decay_late", "amplitude_decay_se_late"]
         );
-        let summary = RunSummary::new(1, 1.0, 1, 1, 8.0);
-        let reference = Reference {
-            rho_g: 1.0,
-            g: 1.0,
-            fill_height: 1.0,
-            pressure: HashMap::new(),
-        };
+        let (summary, reference) = unit_run();
         let v = measure(&spec, &time, &column, &summary, &reference).unwrap();
         assert!((v[0] - loss).abs() < 1e-12, "{v:?}");
         assert!(v[1] >= 0.0 && v[1] < 1e-9, "{v:?}");
