@@ -308,7 +308,7 @@ fn mode_amplitude<const D: usize>(
     }
     if g <= 0.0 {
         return field_err(
-            format!("{path}.mode"),
+            path,
             "needs gravity for the wave's frequency; the case has none",
         );
     }

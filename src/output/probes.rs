@@ -1,8 +1,8 @@
 //! Probes: pressure at a point, water height at a horizontal position, a
 //! leading edge, the largest particle speed, the kinetic and mechanical
 //! energy, the energy each part of the step has changed (read from the
-//! run's `EnergyLedger`), and a standing wave's amplitude in one mode. Each other one is a reduction over the fluid
-//! particles (brute force:
+//! run's `EnergyLedger`), and a standing wave's amplitude in one mode.
+//! Each other one is a reduction over the fluid particles (brute force:
 //! probes are evaluated only at output times, so O(N) per probe is cheap and
 //! needs no limit on the probe radius). On several ranks each rank reduces
 //! its owned particles and the partial results are combined
@@ -228,8 +228,9 @@ mod tests {
                 for c in 0..across {
                     let mut p = Vector::<D>::zeros();
                     p[0] = (i as f64 + 0.5) * d;
-                    if D == 3 {
-                        p[1] = (c as f64 + 0.5) * d;
+                    // The axes across the tank (none in 2D).
+                    for a in 1..D - 1 {
+                        p[a] = (c as f64 + 0.5) * d;
                     }
                     p[D - 1] = (j as f64 + 0.5) * d;
                     pos.push(p);
