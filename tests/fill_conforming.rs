@@ -4,7 +4,8 @@
 //! gap along the wall (every point l0/2 from the wall below the top rows
 //! has a particle within 0.6 l0; the plain lattice cut leaves gaps of a
 //! whole spacing); at the first step no particle deep in the water is
-//! flagged free surface; against an aligned box it is the plain lattice.
+//! flagged free surface; against an aligned box it is the plain lattice,
+//! in 2D and 3D; a horizontal cylinder holds the circle's water per column.
 
 mod common;
 
@@ -135,4 +136,58 @@ fn fill_against_an_aligned_box_is_the_plain_lattice() {
     println!("moved: {moved:?}");
     let worst = moved.len();
     assert_eq!(worst, 0, "particles moved");
+}
+
+fn setup3(text: &str) -> Setup<3> {
+    Setup::<3>::from_case(&parse_case(text, "test").expect("case parses")).expect("case sets up")
+}
+
+/// The 3D aligned box: its wall rows are the lattice's own, so the
+/// conforming fill must add nothing and move nothing, as in 2D.
+#[test]
+fn fill_against_an_aligned_3d_box_is_the_plain_lattice() {
+    let text = |layer: bool| {
+        format!(
+            "(dim: 3, spacing: 0.02, walls: [Box(name: \"tank\", min: [0.0, 0.0, 0.0], max: [0.2, 0.12, 0.3], open: [Top])],
+              fluid_blocks: [(inside: \"tank\", level: 0.16, wall_layer: {layer})], time: (end: 0.1))"
+        )
+    };
+    let (a, b) = (setup3(&text(true)), setup3(&text(false)));
+    assert_eq!(b.particles.len(), 10 * 6 * 8);
+    assert_eq!(a.particles.len(), b.particles.len());
+    let moved = a
+        .particles
+        .position
+        .iter()
+        .filter(|x| !b.particles.position.iter().any(|y| (*x - y).norm() < 1e-9))
+        .count();
+    assert_eq!(moved, 0, "particles moved");
+}
+
+/// The 2D circular tank extruded into a horizontal cylinder 4 spacings
+/// long between flat end caps: the conforming fill must hold the 2D
+/// fill's particles per column (the water's volume does not change with
+/// the dimension), within 2 %. The caps are discs whose markers do not
+/// follow the lattice: judged by the 2D row's covering radius (0.5 l0)
+/// instead of the plane's (0.71 l0), each cap got a second, interleaved
+/// layer, 4188 particles in all, 1.245 times the circle's per column;
+/// 3328 (0.989) now.
+#[test]
+fn conforming_fill_of_a_horizontal_cylinder_holds_the_circles_count_per_column() {
+    let circle = setup2(
+        "(dim: 2, spacing: 0.01, walls: [Circle(name: \"tank\", centre: [0.2, 0.2], radius: 0.2)],
+          fluid_blocks: [(inside: \"tank\", level: 0.25, wall_layer: true)], time: (end: 0.1))",
+    );
+    let cylinder = setup3(
+        "(dim: 3, spacing: 0.01, walls: [Cylinder(name: \"tank\", base: [0.2, 0.0, 0.2], axis: [0.0, 1.0, 0.0], radius: 0.2, length: 0.04)],
+          fluid_blocks: [(inside: \"tank\", level: 0.25, wall_layer: true)], time: (end: 0.1))",
+    );
+    let per_column = cylinder.particles.len() as f64 / 4.0;
+    let ratio = per_column / circle.particles.len() as f64;
+    println!(
+        "cylinder {} particles ({per_column} per column), circle {}: ratio {ratio:.4}",
+        cylinder.particles.len(),
+        circle.particles.len()
+    );
+    assert!((ratio - 1.0).abs() < 0.02, "ratio {ratio}");
 }

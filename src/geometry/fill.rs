@@ -19,9 +19,10 @@
 //!
 //! 1. a **wall layer**: one particle at `l0/2` along the normal of each
 //!    one-sided marker, except where a kept lattice point lies within
-//!    `COVERED` of it (the lattice already fills the wall there: an aligned
-//!    wall's lattice row is exactly the layer, so nothing is added) or a
-//!    layer particle within `LAYER_GAP` (markers may be finer than `l0`);
+//!    [`covered`] of it (the lattice already fills the wall there: an
+//!    aligned wall's lattice row is exactly the layer, so nothing is
+//!    added) or a layer particle within `LAYER_GAP` (markers may be finer
+//!    than `l0`);
 //! 2. the lattice points (filtered as above) that are at least
 //!    `LATTICE_GAP` from every layer particle;
 //! 3. a **relaxation** of the particles within `RELAX_BAND` of a wall (and
@@ -41,7 +42,10 @@
 //! plain). The relaxed band is over-packed: patches of `n > 1.05 n0`, 328
 //! particles in a disc of R = 10 l0 that holds π R²/l0² = 314, ≈ 10 % too
 //! many in a sphere; that is why the option is off by default
-//! (`papers/near_wall_flow/`).
+//! (`papers/near_wall_flow/`). A horizontal cylinder 4 spacings long (the
+//! circle extruded, flat end caps) holds 0.989 of the circle's particles
+//! per column: its curved wall's layer is a little thinner than the
+//! circle's (192 layer particles against 4 × 59), the caps add nothing.
 
 use crate::boundary::{frame_at, Sides, WallMarkers};
 use crate::dim::Vector;
@@ -88,9 +92,29 @@ fn wall_clearance<const D: usize>(
 }
 
 /// A layer particle is not placed where a lattice point lies closer than
-/// this [l0]: the lattice already fills the wall there (an aligned wall's
-/// lattice row is exactly the layer).
-const COVERED: f64 = 0.5;
+/// this [l0] to it: the lattice already fills the wall there. Against a
+/// wall aligned with the lattice (its normal along an axis) it is the
+/// covering radius of the lattice's wall row, half the diagonal of a cell
+/// of the row (0.5 along a 2D row, 0.71 on a 3D plane): every point of the
+/// row's plane lies that close to one of its lattice points, wherever the
+/// wall's markers happen to be (a disc's or an STL face's markers do not
+/// follow the lattice), so nothing is added there. With 0.5 a flat end cap
+/// of a 3D cylinder got a second, interleaved layer (865 particles on the
+/// two caps of a 4-spacing slab: 4188 particles where 3328 fill it,
+/// `tests/fill_conforming.rs`). Against any other wall it is 0.5, the
+/// value the 2D circle and turned square were measured with; on a curved
+/// 3D wall the lattice points near it form no regular row, and 0.71 there
+/// left gaps (a horizontal cylinder's layer half as dense as the circle's).
+/// The factor keeps an exact tie covered.
+fn covered<const D: usize>(normal: &Vector<D>) -> f64 {
+    let aligned = normal.iter().any(|c| c.abs() > 1.0 - 1e-9);
+    if aligned {
+        0.5 * ((D - 1) as f64).sqrt() * (1.0 + 1e-9)
+    } else {
+        0.5
+    }
+}
+
 /// Layer particles closer than this to one already placed are skipped [l0].
 const LAYER_GAP: f64 = 0.9;
 /// Lattice points closer than this to a layer particle are dropped [l0]:
@@ -153,7 +177,7 @@ pub fn fill_region<const D: usize>(
         }
         let c = markers.position[m] + markers.normal[m] * (0.5 * l0);
         if keep(&c)
-            && !on_lattice.any_within(&c, COVERED * l0)
+            && !on_lattice.any_within(&c, covered(&markers.normal[m]) * l0)
             && !layer.any_within(&c, LAYER_GAP * l0)
         {
             layer.insert(c);
