@@ -19,6 +19,20 @@ fn setup2(text: &str) -> Setup<2> {
     Setup::<2>::from_case(&parse_case(text, "test").expect("case parses")).expect("case sets up")
 }
 
+fn setup3(text: &str) -> Setup<3> {
+    Setup::<3>::from_case(&parse_case(text, "test").expect("case parses")).expect("case sets up")
+}
+
+/// The particles of fill `a` with none of fill `b` within 1e-9 m.
+fn moved<const D: usize>(a: &Setup<D>, b: &Setup<D>) -> Vec<Vector<D>> {
+    a.particles
+        .position
+        .iter()
+        .filter(|x| !b.particles.position.iter().any(|y| (*x - y).norm() < 1e-9))
+        .copied()
+        .collect()
+}
+
 struct FillFigures {
     /// Smallest distance of a particle from its nearest marker's plane [l0].
     clearance: f64,
@@ -127,19 +141,9 @@ fn fill_against_an_aligned_box_is_the_plain_lattice() {
     assert_eq!(b.particles.len(), 1200);
     assert_eq!(a.particles.len(), b.particles.len());
     // Every particle of the one fill has one of the other within 1e-9 m.
-    let moved: Vec<&Vector<2>> = a
-        .particles
-        .position
-        .iter()
-        .filter(|x| !b.particles.position.iter().any(|y| (*x - y).norm() < 1e-9))
-        .collect();
+    let moved = moved(&a, &b);
     println!("moved: {moved:?}");
-    let worst = moved.len();
-    assert_eq!(worst, 0, "particles moved");
-}
-
-fn setup3(text: &str) -> Setup<3> {
-    Setup::<3>::from_case(&parse_case(text, "test").expect("case parses")).expect("case sets up")
+    assert_eq!(moved.len(), 0, "particles moved");
 }
 
 /// The 3D aligned box: its wall rows are the lattice's own, so the
@@ -155,13 +159,7 @@ fn fill_against_an_aligned_3d_box_is_the_plain_lattice() {
     let (a, b) = (setup3(&text(true)), setup3(&text(false)));
     assert_eq!(b.particles.len(), 10 * 6 * 8);
     assert_eq!(a.particles.len(), b.particles.len());
-    let moved = a
-        .particles
-        .position
-        .iter()
-        .filter(|x| !b.particles.position.iter().any(|y| (*x - y).norm() < 1e-9))
-        .count();
-    assert_eq!(moved, 0, "particles moved");
+    assert_eq!(moved(&a, &b).len(), 0, "particles moved");
 }
 
 /// The 2D circular tank extruded into a horizontal cylinder 4 spacings
