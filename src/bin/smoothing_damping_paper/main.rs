@@ -43,6 +43,9 @@
 //! `NAME.png` instead: each variant's loss of a `ModeAmplitude` column
 //! from each whole period to the next (`periods.rs`).
 //!
+//! `--transfer NAME` writes `NAME.md` and `NAME.png` from the 2D and 3D
+//! refinement studies' tables kept in `--out` (`transfer.rs`).
+//!
 //! `--table NAME --budget WAVE:STILL,...` writes `NAME.md` instead: for
 //! each wave variant, where its energy went against a still twin (the
 //! energy columns of `mps::energy_ledger`, `budget.rs`); variants may be
@@ -51,6 +54,7 @@
 mod budget;
 mod measure;
 mod periods;
+mod transfer;
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
@@ -198,6 +202,11 @@ struct Cli {
         conflicts_with = "budget"
     )]
     periods: Option<String>,
+    /// Instead of measuring, write NAME.md and NAME.png in --out: the 2D
+    /// and 3D slab decay over periods 1-3 against L/l0, from the studies'
+    /// tables kept there (`transfer.rs`).
+    #[arg(long, value_name = "NAME", conflicts_with_all = ["table", "budget", "periods"])]
+    transfer: Option<String>,
 }
 
 fn main() -> ExitCode {
@@ -222,6 +231,9 @@ fn run(cli: Cli) -> Result<()> {
         );
     }
     std::fs::create_dir_all(&out)?;
+    if let Some(name) = &cli.transfer {
+        return transfer::write_transfer(&out, name);
+    }
     if let (Some(spec), Some(name)) = (&cli.budget, &table_only) {
         let pairs = budget::parse_pairs(spec)?;
         return budget::write_budget(&study, &pairs, gauges.from, TARGET, &out, name);
@@ -543,5 +555,15 @@ mod tests {
         assert!(Cli::try_parse_from(["smoothing_damping_paper", "--by", "spacing"]).is_err());
         // A repeated flag: the last one counts, as before clap.
         assert_eq!(parse("--from 1 --from 0.5").from, 0.5);
+        assert_eq!(
+            parse("--transfer transfer_3d").transfer.as_deref(),
+            Some("transfer_3d")
+        );
+        assert!(parse_err("--transfer a --table b"));
+    }
+
+    fn parse_err(args: &str) -> bool {
+        Cli::try_parse_from(std::iter::once("smoothing_damping_paper").chain(args.split(' ')))
+            .is_err()
     }
 }
