@@ -232,7 +232,7 @@ fn run(cli: Cli) -> Result<()> {
     }
     std::fs::create_dir_all(&out)?;
     if let Some(name) = &cli.transfer {
-        return transfer::write_transfer(&out, name);
+        return transfer::write_transfer(&out, &out, name);
     }
     if let (Some(spec), Some(name)) = (&cli.budget, &table_only) {
         let pairs = budget::parse_pairs(spec)?;

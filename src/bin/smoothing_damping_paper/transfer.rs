@@ -88,7 +88,8 @@ fn points(dir: &Path, studies: &[Study]) -> Result<Vec<(f64, f64, f64)>> {
     Ok(out)
 }
 
-pub fn write_transfer(dir: &Path, name: &str) -> Result<()> {
+/// Reads the tables in `tables`, writes NAME.md and NAME.png in `out`.
+pub fn write_transfer(tables: &Path, out: &Path, name: &str) -> Result<()> {
     let mut md = String::new();
     writeln!(
         md,
@@ -98,8 +99,8 @@ pub fn write_transfer(dir: &Path, name: &str) -> Result<()> {
     writeln!(md, "|---|---:|---:|---:|---:|")?;
     let mut series = Vec::new();
     for set in &SETS {
-        let flat = points(dir, set.flat)?;
-        let slab = points(dir, set.slab)?;
+        let flat = points(tables, set.flat)?;
+        let slab = points(tables, set.slab)?;
         for &(x, loss3, se3) in &slab {
             let Some(&(_, loss2, se2)) = flat.iter().find(|p| p.0 == x) else {
                 continue;
@@ -119,12 +120,34 @@ pub fn write_transfer(dir: &Path, name: &str) -> Result<()> {
         series.push(Series::line(&format!("2D, {}", set.name), line(&flat)));
         series.push(Series::line(&format!("3D slab, {}", set.name), line(&slab)));
     }
-    write_atomic(&dir.join(format!("{name}.md")), md.as_bytes())?;
+    write_atomic(&out.join(format!("{name}.md")), md.as_bytes())?;
     plot_xy(
-        &dir.join(format!("{name}.png")),
+        &out.join(format!("{name}.png")),
         "standing wave: loss per period over periods 1-3, 2D and 3D slab",
         "L/l0",
         "loss per period [%] (negative: growth)",
         &series,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    /// The shipped tables give one row per 3D run that has a 2D twin at
+    /// its spacing (three for the preset, two for the Courant 0.05 set).
+    #[test]
+    fn transfer_table_from_the_shipped_studies() {
+        let tables =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("papers/smoothing_damping");
+        let out = std::env::temp_dir().join(format!("transfer_test_{}", std::process::id()));
+        std::fs::create_dir_all(&out).unwrap();
+        super::write_transfer(&tables, &out, "t").unwrap();
+        let md = std::fs::read_to_string(out.join("t.md")).unwrap();
+        let rows: Vec<&str> = md
+            .lines()
+            .filter(|l| l.starts_with("| wave") || l.starts_with("| shifting"))
+            .collect();
+        assert_eq!(rows.len(), 5, "{md}");
+        assert!(out.join("t.png").exists());
+        std::fs::remove_dir_all(&out).ok();
+    }
 }
