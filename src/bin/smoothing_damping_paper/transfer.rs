@@ -13,10 +13,11 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// A study's kept table, and the spacing of its rows that have no
-/// `spacing` column (the study set it, or the case's default 0.02 m).
+/// `spacing` column (the study set it, or the case's default 0.02 m;
+/// `None` where every row has one).
 struct Study {
     file: &'static str,
-    spacing: f64,
+    spacing: Option<f64>,
 }
 
 /// One option set: its 2D and 3D studies.
@@ -31,16 +32,16 @@ const SETS: [Set; 2] = [
         name: "wave preset, Courant 0.2",
         flat: &[Study {
             file: "preset_refinement_study.csv",
-            spacing: f64::NAN,
+            spacing: None,
         }],
         slab: &[
             Study {
                 file: "preset_3d_study.csv",
-                spacing: 0.02,
+                spacing: Some(0.02),
             },
             Study {
                 file: "preset_3d_refinement_study.csv",
-                spacing: f64::NAN,
+                spacing: None,
             },
         ],
     },
@@ -48,16 +49,16 @@ const SETS: [Set; 2] = [
         name: "shifting 20, Courant 0.05",
         flat: &[Study {
             file: "courant005_refinement_study.csv",
-            spacing: f64::NAN,
+            spacing: None,
         }],
         slab: &[
             Study {
                 file: "courant005_3d_study.csv",
-                spacing: 0.02,
+                spacing: Some(0.02),
             },
             Study {
                 file: "courant005_3d_80_study.csv",
-                spacing: 0.0125,
+                spacing: Some(0.0125),
             },
         ],
     },
@@ -74,13 +75,12 @@ fn points(dir: &Path, studies: &[Study]) -> Result<Vec<(f64, f64, f64)>> {
     for s in studies {
         let path = dir.join(s.file);
         for row in read_study(&path)? {
-            let spacing = number(&row, "spacing").unwrap_or(s.spacing);
-            let context = || format!("{}: a row without {COLUMN}", path.display());
-            let loss = number(&row, COLUMN).with_context(context)?;
+            let spacing = number(&row, "spacing")
+                .or(s.spacing)
+                .with_context(|| format!("{}: a row without a spacing", path.display()))?;
+            let loss = number(&row, COLUMN)
+                .with_context(|| format!("{}: a row without {COLUMN}", path.display()))?;
             let se = number(&row, SE_COLUMN).unwrap_or(f64::NAN);
-            if !spacing.is_finite() {
-                anyhow::bail!("{}: a row without a spacing", path.display());
-            }
             out.push(((LENGTH / spacing).round(), loss, se));
         }
     }
