@@ -4,7 +4,8 @@
 //! gap along the wall (every point l0/2 from the wall below the top rows
 //! has a particle within 0.6 l0; the plain lattice cut leaves gaps of a
 //! whole spacing); at the first step no particle deep in the water is
-//! flagged free surface; against an aligned box it is the plain lattice,
+//! flagged free surface; no particle stands above the lattice's top row;
+//! against an aligned box it is the plain lattice,
 //! in 2D and 3D; a horizontal cylinder holds the circle's water per column.
 
 mod common;
@@ -116,6 +117,39 @@ fn fill_against_a_circle_and_a_turned_square_has_no_gaps() {
         assert!(f.gap < 0.6, "{case}: gap {} l0 along the wall", f.gap);
         // The plain cut does leave the gaps this test is about.
         assert!(plain.gap > 0.9, "{case}: plain gap {}", plain.gap);
+    }
+}
+
+/// The layer stops at the lattice's top row. The turned square's lattice
+/// (aligned with its lower corner) has its top row 1.13 l0 below the
+/// level; a layer filled up to l0/2 below the level stood up to 0.48 l0
+/// above that row at the walls, a step in the surface at both contact
+/// lines, and the still water churned at 0.15 sqrt(gH) over 1–2 s with the
+/// still-water options (0.049 with the layer stopped at the row,
+/// `papers/near_wall_flow/`, "The layer's top").
+#[test]
+fn fill_against_a_turned_square_keeps_the_lattice_top() {
+    for case in [
+        "cases2d/hydrostatic_circle.ron",
+        "cases2d/hydrostatic_turned_box.ron",
+    ] {
+        let top = |sets: &[&str]| {
+            let s = common::setup2(case, sets);
+            let t = s
+                .particles
+                .position
+                .iter()
+                .map(|x| x[1])
+                .fold(f64::MIN, f64::max);
+            t / s.params.spacing
+        };
+        let (conforming, plain) = (top(&[WALL_LAYER]), top(&[]));
+        println!("{case}: top particle {conforming:.3} l0 (plain lattice {plain:.3} l0)");
+        assert!(
+            conforming <= plain + 1e-6,
+            "{case}: the layer stands {} l0 above the lattice's top row",
+            conforming - plain
+        );
     }
 }
 

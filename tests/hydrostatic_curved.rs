@@ -396,10 +396,14 @@ fn hydrostatic_circle_2d_velocities_stay_small() {
 /// a flat-walled reproducer of the circle's failure. With the surface
 /// pressure at the estimated surface: 0.34; with the fill conforming to
 /// the wall as well: 0.24; with the wall layer and without the surface
-/// pressure (run here): 0.15. The fastest particles are then in the
+/// pressure (run here): 0.15, while the layer stood up to 0.48 l0 above
+/// the lattice's top row at the walls; with the layer stopped at that row
+/// (`tests/fill_conforming.rs`): 0.049 (0.036 below the surface layer),
+/// and with the surface threshold 0.93 as well 0.019 (0.013 below it).
+/// The fastest particles are then in the
 /// surface layer and at the contact lines, not along the walls below.
 #[test]
-#[ignore = "known failure: still water churns at 0.15 sqrt(gH) in the turned square with the still-water options and the wall layer"]
+#[ignore = "known failure: still water moves at 0.049 sqrt(gH) in the turned square with the still-water options and the wall layer (0.019 with surface_beta 0.93)"]
 fn hydrostatic_turned_box_2d_velocities_stay_small() {
     let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
     sets.push(WALL_LAYER);

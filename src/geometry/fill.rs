@@ -22,7 +22,15 @@
 //!    [`covered`] of it (the lattice already fills the wall there: an
 //!    aligned wall's lattice row is exactly the layer, so nothing is
 //!    added) or a layer particle within `LAYER_GAP` (markers may be finer
-//!    than `l0`);
+//!    than `l0`), and none above the lattice's top row. The lattice is
+//!    aligned with the region's lower corner, so its top row sits up to a
+//!    spacing below `level − l0/2`; in the square tank turned by 20° it is
+//!    1.13 l0 below the level, and a layer filled up to `level − l0/2`
+//!    stood up to 0.48 l0 above the row at both walls, a step in the
+//!    surface at each contact line: the still water churned at 0.15
+//!    sqrt(gH) over 1–2 s with the still-water options, 0.049 with the
+//!    layer stopped at the row (`papers/near_wall_flow/`, "The layer's
+//!    top");
 //! 2. the lattice points (filtered as above) that are at least
 //!    `LATTICE_GAP` from every layer particle;
 //! 3. a **relaxation** of the particles within `RELAX_BAND` of a wall (and
@@ -165,6 +173,17 @@ pub fn fill_region<const D: usize>(
     if !wall_layer {
         return lattice;
     }
+    // The layer stops at the lattice's top row: the block's top sits
+    // anywhere up to a spacing above it (the lattice is aligned with the
+    // region's lower corner, not with the level), and a layer climbing
+    // above the row stands at the walls as a step of up to l0 in the
+    // surface, whose contact lines pump (module doc).
+    let row_top = lattice
+        .iter()
+        .map(|p| p[D - 1])
+        .reduce(f64::max)
+        .unwrap_or(hi[D - 1] - 0.5 * l0);
+    let keep_layer = |p: &Vector<D>| p[D - 1] <= row_top + 1e-6 * l0 && keep(p);
     let mut on_lattice = PointSet::new(l0);
     for p in &lattice {
         on_lattice.insert(*p);
@@ -176,7 +195,7 @@ pub fn fill_region<const D: usize>(
             continue;
         }
         let c = markers.position[m] + markers.normal[m] * (0.5 * l0);
-        if keep(&c)
+        if keep_layer(&c)
             && !on_lattice.any_within(&c, covered(&markers.normal[m]) * l0)
             && !layer.any_within(&c, LAYER_GAP * l0)
         {
@@ -189,7 +208,14 @@ pub fn fill_region<const D: usize>(
             .into_iter()
             .filter(|p| !layer.any_within(p, LATTICE_GAP * l0)),
     );
-    relax(&mut out, markers, &grid, l0, hi[D - 1], &keep);
+    relax(
+        &mut out,
+        markers,
+        &grid,
+        l0,
+        row_top + 0.5 * l0,
+        &keep_layer,
+    );
     out
 }
 
