@@ -1,12 +1,13 @@
 //! The fill of a wall's inside with `wall_layer` (an option,
-//! `geometry::fill`): against a circle and a turned square it leaves no
+//! `geometry::wall_layer`): against a circle and a turned square it leaves no
 //! particle closer than l0/2 to the wall, no pair closer than l0/2, and no
 //! gap along the wall (every point l0/2 from the wall below the top rows
 //! has a particle within 0.6 l0; the plain lattice cut leaves gaps of a
 //! whole spacing); at the first step no particle deep in the water is
 //! flagged free surface; no particle stands above the lattice's top row;
 //! against an aligned box it is the plain lattice,
-//! in 2D and 3D; a horizontal cylinder holds the circle's water per column.
+//! in 2D and 3D; a horizontal cylinder holds the circle's water per column,
+//! and a circle and a sphere hold their water's volume.
 
 mod common;
 
@@ -199,11 +200,12 @@ fn fill_against_an_aligned_3d_box_is_the_plain_lattice() {
 /// The 2D circular tank extruded into a horizontal cylinder 4 spacings
 /// long between flat end caps: the conforming fill must hold the 2D
 /// fill's particles per column (the water's volume does not change with
-/// the dimension), within 2 %. The caps are discs whose markers do not
-/// follow the lattice: judged by the 2D row's covering radius (0.5 l0)
-/// instead of the plane's (0.71 l0), each cap got a second, interleaved
-/// layer, 4188 particles in all, 1.245 times the circle's per column;
-/// 3328 (0.989) now.
+/// the dimension), within 2 %. With the layer put in front of each marker
+/// the caps (discs whose markers do not follow the lattice) once got a
+/// second, interleaved layer, 1.245 times the circle's per column, and
+/// later the curved wall's layer was thinner (0.989); with the layer's
+/// places taken from the lattice it is the circle's exactly (3344 = 4 ×
+/// 836).
 #[test]
 fn conforming_fill_of_a_horizontal_cylinder_holds_the_circles_count_per_column() {
     let circle = setup2(
@@ -222,4 +224,63 @@ fn conforming_fill_of_a_horizontal_cylinder_holds_the_circles_count_per_column()
         circle.particles.len()
     );
     assert!((ratio - 1.0).abs() < 0.02, "ratio {ratio}");
+}
+
+/// Particles in a fill against the volume of water they stand for: the
+/// region below the top row's cells (`row + l0/2`), in cells of `l0^D`.
+fn count_over_volume<const D: usize>(s: &Setup<D>, volume: impl Fn(f64) -> f64) -> f64 {
+    let l0 = s.params.spacing;
+    let top = s
+        .particles
+        .position
+        .iter()
+        .map(|x| x[D - 1])
+        .fold(f64::MIN, f64::max);
+    s.particles.len() as f64 * l0.powi(D as i32) / volume(top + 0.5 * l0)
+}
+
+/// Water at rest in a circle (R = 20 l0) and a sphere (R = 7.5 l0): the
+/// conforming fill holds the volume of its region, within 2 % in the
+/// circle and 4 % in the sphere, where three quarters of the water lies in
+/// the relaxed band within 3 l0 of the wall. The plain cut is short by
+/// 5 % and 19 %; with the layer put in front of each marker the sphere held
+/// 10 % too many (1262 particles where 1145 fit).
+#[test]
+fn conforming_fill_of_a_circle_and_a_sphere_holds_their_volume() {
+    // Segment of a circle (centre height c, radius r) below height z.
+    let segment = |c: f64, r: f64| {
+        move |z: f64| {
+            let h = z - (c - r);
+            r * r * ((r - h) / r).acos() - (r - h) * (2.0 * r * h - h * h).sqrt()
+        }
+    };
+    // Cap of a sphere below height z.
+    let cap = |c: f64, r: f64| {
+        move |z: f64| {
+            let h = z - (c - r);
+            std::f64::consts::PI * h * h * (3.0 * r - h) / 3.0
+        }
+    };
+    let circle = |sets: &[&str]| {
+        count_over_volume(
+            &common::setup2("cases2d/hydrostatic_circle.ron", sets),
+            segment(0.2, 0.2),
+        )
+    };
+    let sphere = |sets: &[&str]| {
+        count_over_volume(
+            &common::setup3("cases3d/hydrostatic_sphere.ron", sets),
+            cap(0.15, 0.15),
+        )
+    };
+    let (c, c_plain) = (circle(&[WALL_LAYER]), circle(&[]));
+    let (s, s_plain) = (sphere(&[WALL_LAYER]), sphere(&[]));
+    println!("particles over volume: circle {c:.4} (plain {c_plain:.4}), sphere {s:.4} (plain {s_plain:.4})");
+    assert!((c - 1.0).abs() < 0.02, "circle: {c}");
+    assert!((s - 1.0).abs() < 0.04, "sphere: {s}");
+    // The plain cut does leave the gaps this test is about.
+    assert!(
+        c_plain < 0.96 && s_plain < 0.9,
+        "plain: {c_plain}, {s_plain}"
+    );
 }

@@ -301,7 +301,7 @@ fn hydrostatic_circle_2d_surface_pressure_matches_depth() {
 /// (which made these tanks blow up: `papers/near_wall_flow/`).
 const SURFACE_PRESSURE: &str = "mps.surface_pressure=(max_depth: 2.0, scan: None)";
 
-/// The fill conforming to the wall (`geometry::fill`): no gaps along the
+/// The fill conforming to the wall (`geometry::wall_layer`): no gaps along the
 /// wall flagged free surface at the start.
 const WALL_LAYER: &str = "fluid_blocks.0.wall_layer=true";
 

@@ -465,9 +465,9 @@ pub struct BlockSpec {
     /// With `inside`: make the fill conform to the wall (a layer of
     /// particles half a spacing from it, relaxed into the lattice), so a
     /// wall that does not follow the lattice leaves no gaps that read as
-    /// free surface (`geometry::fill`). Default false: the plain lattice
-    /// cut at half a spacing (the layer over-packs a sphere's fill by
-    /// ≈ 10 %, so it is not yet the default).
+    /// free surface (`geometry::wall_layer`). Default false: the plain
+    /// lattice cut at half a spacing, which the shipped cases and papers
+    /// were run with.
     #[serde(default)]
     pub wall_layer: bool,
 }

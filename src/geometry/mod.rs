@@ -17,6 +17,7 @@ pub mod solids;
 pub mod spacing;
 pub mod stl;
 pub mod surface;
+pub mod wall_layer;
 
 pub use region::Region;
 
