@@ -7,6 +7,18 @@
 //! sub-triangle's area (`A/k²`). Every sub-triangle edge is at most the
 //! marker spacing, so every point of the surface is within ⅔ of a marker
 //! spacing of a marker, and the areas sum to the mesh area exactly.
+//! A long thin triangle (CAD exports tessellate a cylinder's side into
+//! strips its whole length) would get `k²` slivers as thin as `width / k`:
+//! a strip 1 × 0.04 m at 0.01 m got 10,000 markers for 200 s² of area.
+//! Where the `k²` split makes more than `MAX_OVERSAMPLING` times the markers
+//! the area needs (`A / (√3/4 s²)`, the count of an equilateral triangle's
+//! split), the triangle is cut instead into `n` strips parallel to its
+//! shortest edge and each strip into quadrilaterals, with a marker at each
+//! one's centroid carrying its area: `n = ⌈longest edge / s⌉` and each strip
+//! into `⌈its length / s⌉`, so every side is at most `s`, the areas still
+//! sum to the triangle's exactly, and the strip above gets 254 markers;
+//! every point of it lies within 0.72 s of one (a square of side `s`:
+//! 0.71 s; the `k²` split's bound is ⅔ s).
 //!
 //! **Orientation.** The normal of triangle `(a, b, c)` is `(b−a)×(c−a)`
 //! (counter-clockwise seen from where it points). A closed, consistently
@@ -240,8 +252,78 @@ impl TriMesh {
     }
 }
 
-/// Calls `f(centroid, area)` for the `k²` sub-triangles of `(a, b, c)`,
-/// `k = ⌈longest edge / spacing⌉`.
+/// Markers the `k²` split may give a triangle per marker its area needs
+/// (module doc). A well-shaped triangle reads 1–1.7 (an equilateral one
+/// `(⌈L/s⌉ s / L)²`); slivers read far more.
+const MAX_OVERSAMPLING: f64 = 2.0;
+
+/// How a triangle is sampled (module doc).
+enum Split {
+    /// `k²` similar sub-triangles.
+    Similar(usize),
+    /// Strips parallel to the shortest edge, opposite corner first.
+    Strips,
+}
+
+fn split_of(a: &Vector<3>, b: &Vector<3>, c: &Vector<3>, spacing: f64) -> Split {
+    let longest = (b - a).norm().max((c - b).norm()).max((a - c).norm());
+    let k = (longest / spacing).ceil().max(1.0);
+    let area = 0.5 * (b - a).cross(&(c - a)).norm();
+    let needed = area / (0.25 * 3f64.sqrt() * spacing * spacing);
+    if k * k <= MAX_OVERSAMPLING * needed.max(1.0) {
+        Split::Similar(k as usize)
+    } else {
+        Split::Strips
+    }
+}
+
+/// The strips of `split_of`: corner `a` opposite the shortest edge `bc`;
+/// `f(centroid, area)` for each quadrilateral, and its count returned.
+fn strips(
+    a: &Vector<3>,
+    b: &Vector<3>,
+    c: &Vector<3>,
+    spacing: f64,
+    f: &mut impl FnMut(Vector<3>, f64),
+) -> usize {
+    let n = ((b - a).norm().max((c - a).norm()) / spacing)
+        .ceil()
+        .max(1.0) as usize;
+    let base = (c - b).norm();
+    // The point at fraction t from a toward the edge bc, u along it.
+    let at = |t: f64, u: f64| a + (b - a + (c - b) * u) * t;
+    let mut count = 0;
+    for j in 1..=n {
+        let (t0, t1) = ((j - 1) as f64 / n as f64, j as f64 / n as f64);
+        let m = (t1 * base / spacing).ceil().max(1.0) as usize;
+        for i in 0..m {
+            let (u0, u1) = (i as f64 / m as f64, (i + 1) as f64 / m as f64);
+            let (p, q, r, s) = (at(t0, u0), at(t0, u1), at(t1, u1), at(t1, u0));
+            // Two triangles; the first is empty in the strip at `a`.
+            let w1 = 0.5 * (q - p).cross(&(r - p)).norm();
+            let w2 = 0.5 * (r - p).cross(&(s - p)).norm();
+            let centroid = ((p + q + r) * w1 + (p + r + s) * w2) / (3.0 * (w1 + w2));
+            f(centroid, w1 + w2);
+            count += 1;
+        }
+    }
+    count
+}
+
+/// `(a, b, c)` turned so that `bc` is the shortest edge.
+fn shortest_edge_last(a: &Vector<3>, b: &Vector<3>, c: &Vector<3>) -> [Vector<3>; 3] {
+    let (ab, bc, ca) = ((b - a).norm(), (c - b).norm(), (a - c).norm());
+    if bc <= ab && bc <= ca {
+        [*a, *b, *c]
+    } else if ca <= ab {
+        [*b, *c, *a]
+    } else {
+        [*c, *a, *b]
+    }
+}
+
+/// Calls `f(centroid, area)` for the markers of triangle `(a, b, c)`
+/// (module doc).
 pub fn sample_triangle(
     a: &Vector<3>,
     b: &Vector<3>,
@@ -249,30 +331,42 @@ pub fn sample_triangle(
     spacing: f64,
     mut f: impl FnMut(Vector<3>, f64),
 ) {
-    let longest = (b - a).norm().max((c - b).norm()).max((a - c).norm());
-    let k = (longest / spacing).ceil().max(1.0) as usize;
-    let area = 0.5 * (b - a).cross(&(c - a)).norm() / (k * k) as f64;
-    let (u, v) = ((b - a) / k as f64, (c - a) / k as f64);
-    for i in 0..k {
-        for j in 0..k - i {
-            // Upward sub-triangle (i, j), (i+1, j), (i, j+1).
-            let (fi, fj) = (i as f64, j as f64);
-            f(a + u * (fi + 1.0 / 3.0) + v * (fj + 1.0 / 3.0), area);
-            // Downward one (i+1, j), (i, j+1), (i+1, j+1), when inside.
-            if i + j + 1 < k {
-                f(a + u * (fi + 2.0 / 3.0) + v * (fj + 2.0 / 3.0), area);
+    match split_of(a, b, c, spacing) {
+        Split::Strips => {
+            let [a, b, c] = shortest_edge_last(a, b, c);
+            strips(&a, &b, &c, spacing, &mut f);
+        }
+        Split::Similar(k) => {
+            let area = 0.5 * (b - a).cross(&(c - a)).norm() / (k * k) as f64;
+            let (u, v) = ((b - a) / k as f64, (c - a) / k as f64);
+            for i in 0..k {
+                for j in 0..k - i {
+                    // Upward sub-triangle (i, j), (i+1, j), (i, j+1).
+                    let (fi, fj) = (i as f64, j as f64);
+                    f(a + u * (fi + 1.0 / 3.0) + v * (fj + 1.0 / 3.0), area);
+                    // Downward one (i+1, j), (i, j+1), (i+1, j+1), when inside.
+                    if i + j + 1 < k {
+                        f(a + u * (fi + 2.0 / 3.0) + v * (fj + 2.0 / 3.0), area);
+                    }
+                }
             }
         }
     }
 }
 
-/// Sub-triangles `sample_triangle` makes for every triangle of `mesh`.
+/// Markers `sample_triangle` makes for every triangle of `mesh`, without
+/// making them (a case's marker budget is checked before it is built).
 pub fn marker_count(mesh: &TriMesh, spacing: f64) -> f64 {
     (0..mesh.triangles.len())
         .map(|i| {
             let [a, b, c] = mesh.corners(i);
-            let longest = (b - a).norm().max((c - b).norm()).max((a - c).norm());
-            (longest / spacing).ceil().max(1.0).powi(2)
+            match split_of(&a, &b, &c, spacing) {
+                Split::Similar(k) => (k * k) as f64,
+                Split::Strips => {
+                    let [a, b, c] = shortest_edge_last(&a, &b, &c);
+                    strips(&a, &b, &c, spacing, &mut |_, _| {}) as f64
+                }
+            }
         })
         .sum()
 }
@@ -350,6 +444,54 @@ mod tests {
         // Longest edge |b − c| = 1.01: k = 11.
         assert_eq!(pts.len(), 121);
         assert!((total - 0.5 * (b - a).cross(&(c - a)).norm()).abs() < 1e-12);
+    }
+
+    /// Half of a strip 1 × 0.04 (a CAD cylinder's side) at spacing 0.01:
+    /// 200 s² of area, 462 markers of equilateral triangles; the `k²` split
+    /// gave it 101² = 10,201. Cut into strips it gets fewer than the
+    /// equilateral count and more than one per s², its areas still sum to
+    /// its own, and every point of it is within 0.75 s of a marker (the
+    /// half diagonal of a square of side s is 0.71 s).
+    #[test]
+    fn a_long_thin_triangle_is_not_oversampled() {
+        let (a, b, c) = (
+            Vector::<3>::zeros(),
+            Vector::<3>::new(1.0, 0.0, 0.0),
+            Vector::<3>::new(1.0, 0.04, 0.0),
+        );
+        let s = 0.01;
+        let mut pts = Vec::new();
+        let mut total = 0.0;
+        sample_triangle(&a, &b, &c, s, |p, area| {
+            pts.push(p);
+            total += area;
+        });
+        let area = 0.02;
+        let equilateral = area / (0.25 * 3f64.sqrt() * s * s);
+        println!("{} markers, {equilateral:.0} equilateral ones", pts.len());
+        assert!(
+            pts.len() as f64 <= 2.0 * equilateral,
+            "{} markers",
+            pts.len()
+        );
+        assert!(pts.len() as f64 >= area / (s * s), "{} markers", pts.len());
+        assert!((total - area).abs() < 1e-12 * area);
+        let mesh = TriMesh {
+            vertices: vec![a, b, c],
+            triangles: vec![[0, 1, 2]],
+        };
+        assert_eq!(marker_count(&mesh, s), pts.len() as f64);
+        // Points of the triangle on a fine grid of (u, v) ∈ [0, 1]².
+        let mut worst: f64 = 0.0;
+        for i in 0..=400 {
+            for j in 0..=(400 - i) {
+                let x = a + (b - a) * (i as f64 / 400.0) + (c - a) * (j as f64 / 400.0);
+                let d = pts.iter().map(|p| (p - x).norm()).fold(f64::MAX, f64::min);
+                worst = worst.max(d);
+            }
+        }
+        println!("farthest point {:.3} s from a marker", worst / s);
+        assert!(worst <= 0.75 * s, "a point {worst} from every marker");
     }
 
     #[test]
