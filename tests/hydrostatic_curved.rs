@@ -333,8 +333,9 @@ fn circle_with_still_water_options() -> (Curved, f64) {
 /// Below the free-surface layer (more than 3 l0 under the top) the water
 /// along the curved wall and in the bulk stays under the 1 % of
 /// sqrt(gH) over 1–2 s with the still-water options, the wall layer and
-/// the surface threshold 0.93 (0.0052 here, sampled every fifth step;
-/// 0.0085 with the default threshold 0.97), while the surface layer and
+/// the surface threshold 0.93 (0.0057 here, sampled every fifth step;
+/// 0.0085 with the default threshold 0.97, the layer at the markers),
+/// while the surface layer and
 /// its contact lines with the wall reach 0.012 (the ignored test below;
 /// 0.035 with 0.97). With 0.97 the motion started at the contact lines
 /// and spread down later (below the layer 0.014 over 2–3.5 s, 0.03 over
@@ -374,7 +375,8 @@ fn hydrostatic_circle_2d_still_below_the_surface_layer() {
 /// pressure: 0.33; the surface test at 2.1 l0 instead: 0.058; the
 /// still-water options without the layer: 0.26. The best measured, run
 /// here: the same with the surface threshold β = 0.93 (`SURFACE_BETA`),
-/// 0.0119 (the same bands and fit); what is left is a steady pump in the
+/// 0.0124 (0.0119 with the layer in front of the markers; the same bands
+/// and fit); what is left is a steady pump in the
 /// second row, also in the aligned box (`papers/near_wall_flow/`).
 #[test]
 #[ignore = "known failure: still water moves at 0.012 sqrt(gH) in the circle with the still-water options, the wall layer and surface_beta 0.93 (0.035 with 0.97, 0.14 with the defaults)"]
@@ -399,11 +401,14 @@ fn hydrostatic_circle_2d_velocities_stay_small() {
 /// pressure (run here): 0.15, while the layer stood up to 0.48 l0 above
 /// the lattice's top row at the walls; with the layer stopped at that row
 /// (`tests/fill_conforming.rs`): 0.049 (0.036 below the surface layer),
-/// and with the surface threshold 0.93 as well 0.019 (0.013 below it).
-/// The fastest particles are then in the
+/// and with the surface threshold 0.93 as well 0.019 (0.013 below it);
+/// with the layer's places taken from the lattice instead of the markers
+/// (`geometry::wall_layer`): 0.027 (0.0058 below the surface layer), and
+/// 0.011 over 1–2 s with the threshold 0.93 (`papers/near_wall_flow/`,
+/// "The layer from the lattice"). The fastest particles are in the
 /// surface layer and at the contact lines, not along the walls below.
 #[test]
-#[ignore = "known failure: still water moves at 0.049 sqrt(gH) in the turned square with the still-water options and the wall layer (0.019 with surface_beta 0.93)"]
+#[ignore = "known failure: still water moves at 0.027 sqrt(gH) in the turned square with the still-water options and the wall layer (0.011 with surface_beta 0.93)"]
 fn hydrostatic_turned_box_2d_velocities_stay_small() {
     let mut sets: Vec<&str> = common::STILL_WATER_OPTIONS.to_vec();
     sets.push(WALL_LAYER);
