@@ -232,6 +232,30 @@ fn shipped_lng_tank_mesh_is_its_generator_output() {
     assert!((mesh.signed_volume() - 0.315).abs() < 1e-6);
 }
 
+/// A box tank read from an STL file fills as the same box does. STL
+/// coordinates are single precision: the tank's 0.04 m length reads
+/// 0.0399999991 m, and the fill counted 3.99999991 spacings as 3 and lost
+/// a whole lattice column (2826 particles in a 4-spacing turned prism
+/// where its 2D section holds 942 per column).
+#[test]
+fn stl_box_tank_fills_as_the_box() {
+    let section = [(0.0, 0.0), (0.05, 0.0), (0.05, 0.06), (0.0, 0.06)];
+    let tris = prism::extrude(&section, 0.04);
+    let dir = TmpDir::new("stl_box_fill");
+    let mut ascii = Vec::new();
+    stl::write_ascii_stl(&mut ascii, "tank", &tris).unwrap();
+    std::fs::write(dir.join("box.stl"), ascii).unwrap();
+    let case = parse_case(
+        "(dim: 3, spacing: 0.01, walls: [Stl(name: \"tank\", file: \"box.stl\", fluid: Inside)],
+          fluid_blocks: [(inside: \"tank\", level: 0.03)], time: (end: 0.1))",
+        "test",
+    )
+    .unwrap();
+    let s = Setup::<3>::from_case_in(&case, &dir.join("")).unwrap();
+    // 4 × 5 cells in plan, 3 rows below the level.
+    assert_eq!(s.particles.len(), 4 * 5 * 3);
+}
+
 fn setup2(text: &str) -> Setup<2> {
     Setup::<2>::from_case(&parse_case(text, "test").unwrap()).unwrap()
 }

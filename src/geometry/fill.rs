@@ -16,12 +16,20 @@ use crate::dim::Vector;
 use crate::geometry::Region;
 use crate::neighbors::CellGrid;
 
+/// A block this close to a whole number of spacings holds that number
+/// [spacings]: above single precision's relative 6e-8 on extents of up to
+/// a few spacings, far below a spacing.
+const COUNT_TOLERANCE: f64 = 1e-6;
+
 /// Lattice points of spacing `l0` filling `[lo, hi]` (cell centres).
 pub fn fill_block<const D: usize>(lo: &Vector<D>, hi: &Vector<D>, l0: f64) -> Vec<Vector<D>> {
     let mut counts = [0usize; D];
     for k in 0..D {
-        // Tolerate round-off: a 0.3 m block at 0.01 m holds exactly 30 rows.
-        counts[k] = ((hi[k] - lo[k]) / l0 + 1e-9).floor().max(0.0) as usize;
+        // Tolerate round-off: a 0.3 m block at 0.01 m holds exactly 30 rows,
+        // and a mesh's bounds are single precision (an STL's 0.04 m reads
+        // 0.03999999910593, 3.99999991 spacings at 0.01 m), so a whole
+        // lattice column of an STL tank was lost at 1e-9.
+        counts[k] = ((hi[k] - lo[k]) / l0 + COUNT_TOLERANCE).floor().max(0.0) as usize;
     }
     let total: usize = counts.iter().product();
     let mut out = Vec::with_capacity(total);
