@@ -49,9 +49,9 @@ const PAPERS: [(&str, &str, &[&str]); 9] = [
         &["papers/bem", "Usage: bem_report"],
     ),
     (
-        "lng_tank_mesh",
-        env!("CARGO_BIN_EXE_lng_tank_mesh"),
-        &["cases3d/meshes/lng_tank.stl", "Usage: lng_tank_mesh"],
+        "case_meshes",
+        env!("CARGO_BIN_EXE_case_meshes"),
+        &["cases3d/meshes/", "turned_prism.stl", "Usage: case_meshes"],
     ),
     (
         "sloshing_paper",

@@ -9,7 +9,8 @@
 //!   sub-triangles), and no marker's nearest neighbour is farther than the
 //!   marker spacing.
 //! - STL: ASCII and binary round trips, a binary file whose header begins
-//!   with `solid`, and the shipped LNG tank mesh equal to its generator.
+//!   with `solid`, and the shipped meshes equal to their generator (the
+//!   turned prism's section equal to the 2D turned tank's).
 //! - Fill: a circle (sphere) of radius R holds the lattice points of the
 //!   disc (ball) of radius R − l0/2, the half-spacing clearance of a box
 //!   fill, to within a quarter of one boundary layer.
@@ -17,12 +18,13 @@
 mod common;
 use common::tmp::TmpDir;
 use mpsbem::boundary::WallMarkers;
-use mpsbem::case::{parse_case, Setup};
+use mpsbem::case::schema::{PolygonWall, WallSpec};
+use mpsbem::case::{load_case, parse_case, Setup};
 use mpsbem::dim::Vector;
 use mpsbem::geometry::mesh::{add_mesh_markers, TriMesh};
 use mpsbem::geometry::solids::{add_cylinder_markers, add_sphere_markers, Cylinder};
 use mpsbem::geometry::spacing::part_spacing;
-use mpsbem::geometry::{arc, prism, stl};
+use mpsbem::geometry::{arc, case_meshes, prism, stl};
 use std::f64::consts::PI;
 
 /// Deterministic points in [0, 1) (a Weyl sequence), for sampling surfaces.
@@ -214,22 +216,52 @@ fn stl_round_trips_ascii_and_binary() {
     }
 }
 
+/// Every mesh under `cases3d/meshes/` is its definition's output, closed
+/// and consistently wound, and encloses the shape's volume.
 #[test]
-fn shipped_lng_tank_mesh_is_its_generator_output() {
-    let shipped = std::fs::read_to_string(common::repo("cases3d/meshes/lng_tank.stl")).unwrap();
-    let tris = prism::extrude(&prism::chamfered_rectangle(0.6, 0.6, 0.15), 1.0);
-    let mut text = Vec::new();
-    stl::write_ascii_stl(&mut text, "lng_tank", &tris).unwrap();
-    assert_eq!(
-        shipped,
-        String::from_utf8(text).unwrap(),
-        "regenerate with `cargo run --release --bin lng_tank_mesh`"
-    );
-    let soup = stl::read_stl(&common::repo("cases3d/meshes/lng_tank.stl")).unwrap();
-    let mesh = TriMesh::from_soup(&soup, 1.0, &Vector::<3>::zeros());
-    mesh.check(true).unwrap();
-    // 1.0 m × (0.6² − 2 · 0.15²) m².
-    assert!((mesh.signed_volume() - 0.315).abs() < 1e-6);
+fn shipped_meshes_are_their_generator_output() {
+    for mesh in case_meshes::all() {
+        let shipped = std::fs::read_to_string(common::repo(mesh.path))
+            .unwrap_or_else(|e| panic!("{}: {e}", mesh.path));
+        assert_eq!(
+            shipped,
+            String::from_utf8(mesh.ascii()).unwrap(),
+            "{}: regenerate with `cargo run --release --bin case_meshes`",
+            mesh.path
+        );
+        let soup = stl::read_stl(&common::repo(mesh.path)).unwrap();
+        let tri = TriMesh::from_soup(&soup, 1.0, &Vector::<3>::zeros());
+        tri.check(true)
+            .unwrap_or_else(|e| panic!("{}: {e}", mesh.path));
+        // Six decimals in the file.
+        assert!(
+            (tri.signed_volume() - mesh.volume).abs() < 1e-6,
+            "{}: volume {} against {}",
+            mesh.path,
+            tri.signed_volume(),
+            mesh.volume
+        );
+    }
+}
+
+/// The turned prism's section is the 2D turned tank's polygon, so the 3D
+/// case is that tank extruded.
+#[test]
+fn turned_prism_section_is_the_2d_turned_tank() {
+    let (case, _) = load_case(&common::repo("cases2d/hydrostatic_turned_box.ron"), &[]).unwrap();
+    let Some(WallSpec::Polygon(PolygonWall { points, .. })) = case.walls.first() else {
+        panic!("cases2d/hydrostatic_turned_box.ron: its first wall is not a polygon");
+    };
+    let (centre, side, angle) = case_meshes::TURNED_SECTION;
+    let section = prism::turned_square(centre, side, angle);
+    assert_eq!(points.len(), section.len());
+    for (p, q) in points.iter().zip(&section) {
+        // The case file has six decimals.
+        assert!(
+            (p.0 - q.0).abs() < 1e-6 && (p.1 - q.1).abs() < 1e-6,
+            "{p:?} vs {q:?}"
+        );
+    }
 }
 
 /// A box tank read from an STL file fills as the same box does. STL

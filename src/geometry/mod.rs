@@ -6,6 +6,7 @@
 //! generic.
 pub mod arc;
 pub mod box_walls;
+pub mod case_meshes;
 pub mod fill;
 pub mod mesh;
 pub mod plate;

@@ -21,6 +21,19 @@ pub fn chamfered_rectangle(width: f64, height: f64, chamfer: f64) -> Vec<(f64, f
     ]
 }
 
+/// The square section of side `side` centred on `centre`, turned
+/// counter-clockwise by `angle_deg` against the axes, counter-clockwise
+/// from the corner that starts at the bottom-left before the turn. A
+/// flat-walled tank whose walls do not follow the fill lattice.
+pub fn turned_square(centre: (f64, f64), side: f64, angle_deg: f64) -> Vec<(f64, f64)> {
+    let (sin, cos) = angle_deg.to_radians().sin_cos();
+    let h = side / 2.0;
+    [(-h, -h), (h, -h), (h, h), (-h, h)]
+        .iter()
+        .map(|&(u, v)| (centre.0 + u * cos - v * sin, centre.1 + u * sin + v * cos))
+        .collect()
+}
+
 /// Triangles of the prism `section × [0, length]` (section convex and
 /// counter-clockwise in (y, z)); every triangle is wound counter-clockwise
 /// seen from outside.
