@@ -6,7 +6,8 @@
 //! whole spacing); at the first step no particle deep in the water is
 //! flagged free surface; no particle stands above the lattice's top row;
 //! against an aligned box it is the plain lattice,
-//! in 2D and 3D; a horizontal cylinder holds the circle's water per column,
+//! in 2D and 3D; a horizontal cylinder and a turned prism hold their 2D
+//! section's fill in every column,
 //! and a circle and a sphere hold their water's volume.
 
 mod common;
@@ -197,33 +198,57 @@ fn fill_against_an_aligned_3d_box_is_the_plain_lattice() {
     assert_eq!(moved(&a, &b).len(), 0, "particles moved");
 }
 
-/// The 2D circular tank extruded into a horizontal cylinder 4 spacings
-/// long between flat end caps: the conforming fill must hold the 2D
-/// fill's particles per column (the water's volume does not change with
-/// the dimension), within 2 %. With the layer put in front of each marker
-/// the caps (discs whose markers do not follow the lattice) once got a
-/// second, interleaved layer, 1.245 times the circle's per column, and
-/// later the curved wall's layer was thinner (0.989); with the layer's
-/// places taken from the lattice it is the circle's exactly (3344 = 4 ×
-/// 836).
+/// A 2D tank extruded 4 spacings between flat end caps holds the 2D
+/// tank's fill in every lattice column along the axis, particle for
+/// particle in number and none off its column, with and without the wall
+/// layer: the circle as a horizontal cylinder (analytic walls) and the
+/// turned square as a prism (an STL mesh). Where a side wall meets an end
+/// cap the fill once asked only the nearest marker: a point l0/4 from the
+/// side whose nearest marker lay on the cap was kept (the cylinder's plain
+/// fill 3136 = 4 × 784 where the circle holds 782), and a point outside
+/// the side was a layer place through the cap's band (the prism's end
+/// columns held 1014 where its section holds 991, and the relaxation then
+/// moved 371 particles up to 0.06 l0 off their columns).
 #[test]
-fn conforming_fill_of_a_horizontal_cylinder_holds_the_circles_count_per_column() {
-    let circle = setup2(
-        "(dim: 2, spacing: 0.01, walls: [Circle(name: \"tank\", centre: [0.2, 0.2], radius: 0.2)],
-          fluid_blocks: [(inside: \"tank\", level: 0.25, wall_layer: true)], time: (end: 0.1))",
-    );
-    let cylinder = setup3(
-        "(dim: 3, spacing: 0.01, walls: [Cylinder(name: \"tank\", base: [0.2, 0.0, 0.2], axis: [0.0, 1.0, 0.0], radius: 0.2, length: 0.04)],
-          fluid_blocks: [(inside: \"tank\", level: 0.25, wall_layer: true)], time: (end: 0.1))",
-    );
-    let per_column = cylinder.particles.len() as f64 / 4.0;
-    let ratio = per_column / circle.particles.len() as f64;
-    println!(
-        "cylinder {} particles ({per_column} per column), circle {}: ratio {ratio:.4}",
-        cylinder.particles.len(),
-        circle.particles.len()
-    );
-    assert!((ratio - 1.0).abs() < 0.02, "ratio {ratio}");
+fn an_extruded_tank_holds_its_sections_fill_in_every_column() {
+    let tanks = [
+        (
+            "cases2d/hydrostatic_circle.ron",
+            "cases3d/hydrostatic_cylinder.ron",
+            1,
+        ),
+        (
+            "cases2d/hydrostatic_turned_box.ron",
+            "cases3d/hydrostatic_turned_prism.ron",
+            0,
+        ),
+    ];
+    for (section, extruded, axis) in tanks {
+        for sets in [&[][..], &[WALL_LAYER][..]] {
+            let flat = common::setup2(section, sets);
+            let solid = common::setup3(extruded, sets);
+            let l0 = solid.params.spacing;
+            let mut per_column = [0usize; 4];
+            let mut off_column = 0;
+            for x in &solid.particles.position {
+                let cells = x[axis] / l0;
+                let column = cells.floor();
+                per_column[(column as usize).min(3)] += 1;
+                if (cells - column - 0.5).abs() > 1e-6 {
+                    off_column += 1;
+                }
+            }
+            println!(
+                "{extruded} {sets:?}: per column {per_column:?}, section {}, off column {off_column}",
+                flat.particles.len()
+            );
+            assert_eq!(per_column, [flat.particles.len(); 4], "{extruded} {sets:?}");
+            assert_eq!(
+                off_column, 0,
+                "{extruded} {sets:?}: particles off their column"
+            );
+        }
+    }
 }
 
 /// Particles in a fill against the volume of water they stand for: the

@@ -5,13 +5,13 @@
 //!
 //! A fill of a wall's inside (`fill_region`) keeps the lattice points of the
 //! box that lie inside the region and no closer than half a spacing to the
-//! wall, measured along the normal of the nearest marker (the distance the
-//! mirror planes see): the same clearance the box fill gives a flat wall.
+//! wall, measured along the normals of the solver's mirror planes there
+//! (the distance they see): the same clearance the box fill gives a flat wall.
 //! Where the wall does not follow the lattice that leaves gaps along it;
 //! the `wall_layer` option closes them ([`super::wall_layer`]).
 
 use super::wall_layer;
-use crate::boundary::WallMarkers;
+use crate::boundary::{frame_at, WallMarkers};
 use crate::dim::Vector;
 use crate::geometry::Region;
 use crate::neighbors::CellGrid;
@@ -20,6 +20,11 @@ use crate::neighbors::CellGrid;
 /// [spacings]: above single precision's relative 6e-8 on extents of up to
 /// a few spacings, far below a spacing.
 const COUNT_TOLERANCE: f64 = 1e-6;
+
+/// The other walls of a corner are looked for within this fraction of the
+/// search reach: a wall within l0/2 matters, and curved walls' farther
+/// markers must not be taken for a second wall (`boundary::frame_at`).
+const CORNER_REACH: f64 = 0.75;
 
 /// Lattice points of spacing `l0` filling `[lo, hi]` (cell centres).
 pub fn fill_block<const D: usize>(lo: &Vector<D>, hi: &Vector<D>, l0: f64) -> Vec<Vector<D>> {
@@ -61,15 +66,24 @@ pub(super) fn nearest_marker<const D: usize>(
     best.map(|(_, m)| m)
 }
 
-/// Signed distance from the nearest marker's plane, or `None` when no
-/// marker is within `reach`.
+/// Signed distance from the nearest of the solver's mirror planes at `p`
+/// (the nearest marker's, and where walls meet at a corner the other
+/// walls' too: `boundary::frame_at`), or `None` when no marker is within
+/// `reach`. The nearest marker's plane alone is not enough at a corner:
+/// a point l0/4 from a side wall whose nearest marker lies on the end cap
+/// it stands l0/2 from was kept, in some columns of a prism and not in
+/// others, as the two walls' markers happened to fall.
 pub(super) fn wall_clearance<const D: usize>(
     p: &Vector<D>,
     markers: &WallMarkers<D>,
     grid: &CellGrid<D>,
     reach: f64,
 ) -> Option<f64> {
-    nearest_marker(p, grid, reach).map(|m| (p - markers.position[m]).dot(&markers.normal[m]))
+    let found = frame_at(p, p, markers, grid, reach, CORNER_REACH * reach)?;
+    found.planes[..found.count as usize]
+        .iter()
+        .map(|plane| plane.distance(p))
+        .reduce(f64::min)
 }
 
 /// Lattice points of `[lo, hi]` (aligned with `lo`) inside `region`, at

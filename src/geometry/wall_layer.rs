@@ -97,6 +97,14 @@ const RELAX_RADIUS: f64 = 1.5;
 const RELAX_BAND: f64 = 3.0;
 const RELAX_TOP_FREEZE: f64 = 1.5;
 
+/// A move shorter than this [l0] does not count toward a corner.
+const CORNER_MOVE: f64 = 0.01;
+
+/// Two moves make a corner when their directions differ by more than
+/// about 8° (a curved wall's normal turns less than that over the
+/// few spacings between the two frames' markers).
+const DISTINCT_MOVE_COS: f64 = 0.99;
+
 /// A place for a layer particle: where, whether it sits in a corner, and
 /// how far its lattice point moved to get there.
 struct Place<const D: usize> {
@@ -123,32 +131,54 @@ fn places<const D: usize>(
             if !matches!(markers.sides_of(m), Sides::One) {
                 return None;
             }
-            let n = markers.normal[m];
-            let d = (p - markers.position[m]).dot(&n);
-            if d <= BAND.0 * l0 || d >= BAND.1 * l0 {
-                return None;
+            // Every plane of the solver's frame at the lattice point, not
+            // only the nearest marker's: where two walls meet (a side and
+            // an end cap), which marker is nearest depends on how each
+            // wall was sampled, and a point projected onto one wall only
+            // would not be on the other's layer.
+            let found = frame_at(&p, &p, markers, grid, reach, 1.5 * l0)?;
+            let mut at = p;
+            let mut moved = None;
+            // A corner is where the point had to move off two walls. A
+            // wall it already stood at l0/2 from (an end cap the lattice
+            // is aligned with) does not make one: counted, it put every
+            // place of a prism's end columns first and gave those columns
+            // another layer than the middle ones.
+            let mut moved_along: Vec<Vector<D>> = Vec::with_capacity(2 * D);
+            let mut note = |n: &Vector<D>, step: f64| {
+                if step.abs() > CORNER_MOVE * l0 {
+                    moved_along.push(*n);
+                }
+            };
+            for plane in &found.planes[..found.count as usize] {
+                let d = plane.distance(&at);
+                // Beyond any wall by more than the band: not a place (an
+                // end cap's band must not admit points outside the sides).
+                if d <= BAND.0 * l0 {
+                    return None;
+                }
+                if d < BAND.1 * l0 {
+                    at += plane.normal * (half - d);
+                    note(&plane.normal, half - d);
+                    moved = Some(moved.unwrap_or(0.0) + (d - half).abs());
+                }
             }
-            let mut at = p + n * (half - d);
-            let mut corner = false;
+            let moved = moved?;
             if let Some(found) = frame_at(&at, &at, markers, grid, reach, 1.5 * l0) {
-                let planes = &found.planes[..found.count as usize];
-                for plane in planes {
+                for plane in &found.planes[..found.count as usize] {
                     let e = plane.distance(&at);
                     if e < half {
                         at += plane.normal * (half - e);
+                        note(&plane.normal, half - e);
                     }
                 }
-                let touching = planes
-                    .iter()
-                    .filter(|plane| (plane.distance(&at) - half).abs() < 0.05 * l0)
-                    .count();
-                corner = touching >= 2;
             }
-            Some(Place {
-                at,
-                corner,
-                moved: (d - half).abs(),
-            })
+            let corner = moved_along.iter().enumerate().any(|(k, a)| {
+                moved_along[k + 1..]
+                    .iter()
+                    .any(|b| a.dot(b) < DISTINCT_MOVE_COS)
+            });
+            Some(Place { at, corner, moved })
         })
         .collect();
     // Stable: equal places keep the lattice's order, so fills repeat.
