@@ -203,9 +203,9 @@ fn fill_against_an_aligned_3d_box_is_the_plain_lattice() {
 /// particle in number and none off its column, with and without the wall
 /// layer: the circle as a horizontal cylinder (analytic walls) and the
 /// turned square as a prism (an STL mesh). Where a side wall meets an end
-/// cap the fill once asked only the nearest marker: a point l0/4 from the
-/// side whose nearest marker lay on the cap was kept (the cylinder's plain
-/// fill 3136 = 4 × 784 where the circle holds 782), and a point outside
+/// cap the fill once asked only the nearest marker: a point 0.494 l0 from
+/// the side whose nearest marker lay on the cap was kept (the cylinder's
+/// plain fill 3136 = 4 × 784 where the circle holds 782), and a point outside
 /// the side was a layer place through the cap's band (the prism's end
 /// columns held 1014 where its section holds 991, and the relaxation then
 /// moved 371 particles up to 0.06 l0 off their columns).

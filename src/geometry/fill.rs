@@ -70,9 +70,9 @@ pub(super) fn nearest_marker<const D: usize>(
 /// (the nearest marker's, and where walls meet at a corner the other
 /// walls' too: `boundary::frame_at`), or `None` when no marker is within
 /// `reach`. The nearest marker's plane alone is not enough at a corner:
-/// a point l0/4 from a side wall whose nearest marker lies on the end cap
-/// it stands l0/2 from was kept, in some columns of a prism and not in
-/// others, as the two walls' markers happened to fall.
+/// a point closer than l0/2 to a side wall whose nearest marker lies on
+/// the end cap it stands l0/2 from was kept (0.494 l0 from a cylinder's
+/// curved wall, in the end columns only, which the circle drops).
 pub(super) fn wall_clearance<const D: usize>(
     p: &Vector<D>,
     markers: &WallMarkers<D>,
