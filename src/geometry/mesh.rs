@@ -428,6 +428,17 @@ mod tests {
         assert!((m.clone().flipped().signed_volume() + 1.0).abs() < 1e-12);
     }
 
+    /// The marker points of one triangle and their total area.
+    fn samples(a: &Vector<3>, b: &Vector<3>, c: &Vector<3>, s: f64) -> (Vec<Vector<3>>, f64) {
+        let mut pts = Vec::new();
+        let mut total = 0.0;
+        sample_triangle(a, b, c, s, |p, area| {
+            pts.push(p);
+            total += area;
+        });
+        (pts, total)
+    }
+
     #[test]
     fn sampling_conserves_area_and_bounds_spacing() {
         let (a, b, c) = (
@@ -435,12 +446,7 @@ mod tests {
             Vector::<3>::new(1.0, 0.0, 0.0),
             Vector::<3>::new(0.3, 0.7, 0.2),
         );
-        let mut pts = Vec::new();
-        let mut total = 0.0;
-        sample_triangle(&a, &b, &c, 0.1, |p, s| {
-            pts.push(p);
-            total += s;
-        });
+        let (pts, total) = samples(&a, &b, &c, 0.1);
         // Longest edge |b − c| = 1.01: k = 11.
         assert_eq!(pts.len(), 121);
         assert!((total - 0.5 * (b - a).cross(&(c - a)).norm()).abs() < 1e-12);
@@ -460,12 +466,7 @@ mod tests {
             Vector::<3>::new(1.0, 0.04, 0.0),
         );
         let s = 0.01;
-        let mut pts = Vec::new();
-        let mut total = 0.0;
-        sample_triangle(&a, &b, &c, s, |p, area| {
-            pts.push(p);
-            total += area;
-        });
+        let (pts, total) = samples(&a, &b, &c, s);
         let area = 0.02;
         let equilateral = area / (0.25 * 3f64.sqrt() * s * s);
         println!("{} markers, {equilateral:.0} equilateral ones", pts.len());
