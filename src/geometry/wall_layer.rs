@@ -12,14 +12,16 @@
 //! sqrt(gH)). The conforming fill is:
 //!
 //! 1. a **wall layer** at `l0/2` from the wall, whose places come from the
-//!    lattice. Every lattice point of the box within `−l0/2 … l0` of its
-//!    nearest one-sided marker's plane (plates have water on both sides and
-//!    bound no region) is moved along that marker's normal to `l0/2` from
-//!    it, and then out to `l0/2` from every plane of the solver's frame
-//!    there (a corner). These places are taken in order, corners first
-//!    (two planes at `l0/2`), then by how far they moved, and a particle
-//!    is put at each unless a kept lattice point lies within `COVERED` of
-//!    it (the lattice already fills the wall there: against an aligned
+//!    lattice. Every lattice point of the box whose nearest marker is
+//!    one-sided (plates have water on both sides and bound no region) and
+//!    that lies within `−l0/2 … l0` of a plane of the solver's frame there
+//!    (the nearest marker's, and the other walls' of a corner), and no
+//!    farther than `l0/2` beyond any of them, is moved along each such
+//!    plane's normal to `l0/2` from it, and then out to `l0/2` from every
+//!    plane of the frame where it lands. These places are taken in order,
+//!    corners first (moved off two walls), then by how far they moved,
+//!    and a particle is put at each unless a kept lattice point lies
+//!    within `COVERED` of it (the lattice already fills the wall there: against an aligned
 //!    wall every place is a lattice point or within a move of less than
 //!    `l0/2` of one, so nothing is added), a placed one within
 //!    `LAYER_GAP`, or it stands above the lattice's top row;
