@@ -343,57 +343,79 @@ pub fn frame_at<const D: usize>(
     reach: f64,
     corner_reach: f64,
 ) -> Option<FoundFrame<D>> {
-    // Nearest marker first; ties broken by marker index for determinism.
+    // One walk of the marker grid: the nearest marker within `reach`
+    // (ties broken by marker index, for determinism) and every marker
+    // within `corner_reach` kept for the corner passes below. Walking the
+    // grid once per pass was most of a 3D frame search (and of a 3D run):
+    // the distance loop over a densely sampled wall's markers.
     let mut best: Option<(f64, usize)> = None;
-    grid.for_each_within(x, reach, |m, _, d2| {
-        if best.is_none_or(|(b, bm)| d2 < b || (d2 == b && m < bm)) {
-            best = Some((d2, m));
-        }
-    });
-    let (_, first) = best?;
-    let plane_of = |m: usize| marker_plane(m, x, side_ref, markers);
-    let mut planes = [plane_of(first); D];
-    let mut count = 1usize;
-    // Further planes: nearest marker with a clearly different normal that
-    // meets every plane found so far at a concave corner. Searched within
-    // `corner_reach` only: on a curved wall, markers farther along the
-    // curve differ in normal by more than the corner angle and would be
-    // taken for a second wall.
-    while count < D {
-        let mut next: Option<(f64, usize)> = None;
-        grid.for_each_within(x, corner_reach, |m, _, d2| {
-            let distinct = |n: &Vector<D>| {
-                planes[..count]
-                    .iter()
-                    .all(|p| p.normal.dot(n) < DISTINCT_NORMAL_COS)
-            };
-            // A one-sided marker's plane has the marker's own normal: most
-            // candidates (the same flat wall) are rejected on it before
-            // their plane is built, which was most of the 3D search time.
-            if matches!(markers.sides_of(m), Sides::One) && !distinct(&markers.normal[m]) {
-                return;
+    let (reach2, corner2) = (reach * reach, corner_reach * corner_reach);
+    CORNER_CANDIDATES.with_borrow_mut(|candidates| {
+        candidates.clear();
+        grid.for_each_within(x, reach.max(corner_reach), |m, _, d2| {
+            if d2 < reach2 && best.is_none_or(|(b, bm)| d2 < b || (d2 == b && m < bm)) {
+                best = Some((d2, m));
             }
-            let candidate = plane_of(m);
-            if !distinct(&candidate.normal) || candidate.distance(x) <= 0.0 {
-                return;
-            }
-            let concave = planes[..count]
-                .iter()
-                .all(|p| p.distance(&candidate.point) > 0.0 && candidate.distance(&p.point) > 0.0);
-            if concave && next.is_none_or(|(b, bm)| d2 < b || (d2 == b && m < bm)) {
-                next = Some((d2, m));
+            if d2 < corner2 {
+                candidates.push((d2, m));
             }
         });
-        match next {
-            Some((_, m)) => {
-                planes[count] = plane_of(m);
-                count += 1;
+        let (_, first) = best?;
+        let plane_of = |m: usize| marker_plane(m, x, side_ref, markers);
+        let mut planes = [plane_of(first); D];
+        let mut count = 1usize;
+        // Further planes: nearest marker with a clearly different normal
+        // that meets every plane found so far at a concave corner. Searched
+        // within `corner_reach` only: on a curved wall, markers farther
+        // along the curve differ in normal by more than the corner angle
+        // and would be taken for a second wall.
+        while count < D {
+            let mut next: Option<(f64, usize)> = None;
+            // A marker that fails a pass fails every later one (each test
+            // is against every plane found, and the set only grows), so it
+            // is dropped from the candidates.
+            candidates.retain(|&(d2, m)| {
+                let distinct = |n: &Vector<D>| {
+                    planes[..count]
+                        .iter()
+                        .all(|p| p.normal.dot(n) < DISTINCT_NORMAL_COS)
+                };
+                // A one-sided marker's plane has the marker's own normal:
+                // most candidates (the same flat wall) are rejected on it
+                // before their plane is built.
+                if matches!(markers.sides_of(m), Sides::One) && !distinct(&markers.normal[m]) {
+                    return false;
+                }
+                let candidate = plane_of(m);
+                if !distinct(&candidate.normal) || candidate.distance(x) <= 0.0 {
+                    return false;
+                }
+                let concave = planes[..count].iter().all(|p| {
+                    p.distance(&candidate.point) > 0.0 && candidate.distance(&p.point) > 0.0
+                });
+                if concave && next.is_none_or(|(b, bm)| d2 < b || (d2 == b && m < bm)) {
+                    next = Some((d2, m));
+                }
+                concave
+            });
+            match next {
+                Some((_, m)) => {
+                    planes[count] = plane_of(m);
+                    count += 1;
+                }
+                None => break,
             }
-            None => break,
         }
-    }
-    Some(FoundFrame {
-        planes,
-        count: count as u8,
+        Some(FoundFrame {
+            planes,
+            count: count as u8,
+        })
     })
+}
+
+thread_local! {
+    /// [`frame_at`]'s markers within the corner reach, kept between calls
+    /// so that the search does not allocate.
+    static CORNER_CANDIDATES: std::cell::RefCell<Vec<(f64, usize)>> =
+        const { std::cell::RefCell::new(Vec::new()) };
 }
