@@ -19,6 +19,20 @@
 //! sum to the triangle's exactly, and the strip above gets 254 markers;
 //! every point of it lies within 0.72 s of one (a square of side `s`:
 //! 0.71 s; the `k²` split's bound is ⅔ s).
+//! A right-angled triangle (a box face or an end cap as two triangles)
+//! gets neither: the `k²` split's edges are bounded along the hypotenuse,
+//! so its legs are cut into `√2` times more parts than they need and it
+//! got 4.2 markers per s² (a prism's two caps took 51k of its 55k
+//! markers, and the frame search, which scans the markers near each
+//! particle, was 71 % of its step), and strips across it are rhombi whose
+//! far corners lie 0.90 s from a marker. Within 6° of a right angle
+//! (`CELLS_COS`) the legs set `k = ⌈longest leg / s⌉` instead, and the
+//! sub-triangles are merged in pairs into parallelogram cells, a marker
+//! at each cell's centroid with the two areas, and one at each single
+//! sub-triangle along the hypotenuse: `k(k+1)/2` markers, about one per s²,
+//! every point within 0.75 s of one — when that is no more than
+//! `MAX_OVERSAMPLING` per s² (a thin right triangle's cells are slivers
+//! too, and it goes to strips).
 //!
 //! **Orientation.** The normal of triangle `(a, b, c)` is `(b−a)×(c−a)`
 //! (counter-clockwise seen from where it points). A closed, consistently
@@ -261,19 +275,74 @@ const MAX_OVERSAMPLING: f64 = 2.0;
 enum Split {
     /// `k²` similar sub-triangles.
     Similar(usize),
+    /// A right-angled triangle's `k²` sub-triangles merged in pairs into
+    /// parallelogram cells (module doc), right angle first.
+    Cells(usize),
     /// Strips parallel to the shortest edge, opposite corner first.
     Strips,
 }
 
+/// The largest angle's cosine a triangle may have for [`Split::Cells`]:
+/// within 6° of a right angle a cell's half long diagonal stays under
+/// 0.75 s (0.71 s for a square of side `s`).
+const CELLS_COS: f64 = 0.1;
+
 fn split_of(a: &Vector<3>, b: &Vector<3>, c: &Vector<3>, spacing: f64) -> Split {
-    let longest = (b - a).norm().max((c - b).norm()).max((a - c).norm());
-    let k = (longest / spacing).ceil().max(1.0);
     let area = 0.5 * (b - a).cross(&(c - a)).norm();
+    let [a, b, c] = longest_edge_last(a, b, c);
+    let (ab, ac) = (b - a, c - a);
+    let legs = ab.norm().max(ac.norm());
+    let cells = (legs / spacing).ceil().max(1.0);
+    // Cells: k(k+1)/2 markers, against one per s² on a square grid.
+    let right = ab.dot(&ac).abs() <= CELLS_COS * ab.norm() * ac.norm();
+    if right
+        && 0.5 * cells * (cells + 1.0) <= MAX_OVERSAMPLING * (area / (spacing * spacing)).max(1.0)
+    {
+        return Split::Cells(cells as usize);
+    }
+    let k = ((c - b).norm() / spacing).ceil().max(1.0);
     let needed = area / (0.25 * 3f64.sqrt() * spacing * spacing);
     if k * k <= MAX_OVERSAMPLING * needed.max(1.0) {
         Split::Similar(k as usize)
     } else {
         Split::Strips
+    }
+}
+
+/// `(a, b, c)` turned so that `bc` is the longest edge (`a` the largest
+/// angle).
+fn longest_edge_last(a: &Vector<3>, b: &Vector<3>, c: &Vector<3>) -> [Vector<3>; 3] {
+    let (ab, bc, ca) = ((b - a).norm(), (c - b).norm(), (a - c).norm());
+    if bc >= ab && bc >= ca {
+        [*a, *b, *c]
+    } else if ca >= ab {
+        [*b, *c, *a]
+    } else {
+        [*c, *a, *b]
+    }
+}
+
+/// The cells of [`Split::Cells`] with the right angle at `a`: `f(centroid,
+/// area)` for each parallelogram of two sub-triangles and for each single
+/// sub-triangle along the hypotenuse `bc`.
+fn cells(
+    a: &Vector<3>,
+    b: &Vector<3>,
+    c: &Vector<3>,
+    k: usize,
+    f: &mut impl FnMut(Vector<3>, f64),
+) {
+    let area = 0.5 * (b - a).cross(&(c - a)).norm() / (k * k) as f64;
+    let (u, v) = ((b - a) / k as f64, (c - a) / k as f64);
+    for i in 0..k {
+        for j in 0..k - i {
+            let (fi, fj) = (i as f64, j as f64);
+            if i + j + 1 < k {
+                f(a + u * (fi + 0.5) + v * (fj + 0.5), 2.0 * area);
+            } else {
+                f(a + u * (fi + 1.0 / 3.0) + v * (fj + 1.0 / 3.0), area);
+            }
+        }
     }
 }
 
@@ -336,6 +405,10 @@ pub fn sample_triangle(
             let [a, b, c] = shortest_edge_last(a, b, c);
             strips(&a, &b, &c, spacing, &mut f);
         }
+        Split::Cells(k) => {
+            let [a, b, c] = longest_edge_last(a, b, c);
+            cells(&a, &b, &c, k, &mut f);
+        }
         Split::Similar(k) => {
             let area = 0.5 * (b - a).cross(&(c - a)).norm() / (k * k) as f64;
             let (u, v) = ((b - a) / k as f64, (c - a) / k as f64);
@@ -362,6 +435,7 @@ pub fn marker_count(mesh: &TriMesh, spacing: f64) -> f64 {
             let [a, b, c] = mesh.corners(i);
             match split_of(&a, &b, &c, spacing) {
                 Split::Similar(k) => (k * k) as f64,
+                Split::Cells(k) => (k * (k + 1) / 2) as f64,
                 Split::Strips => {
                     let [a, b, c] = shortest_edge_last(&a, &b, &c);
                     strips(&a, &b, &c, spacing, &mut |_, _| {}) as f64
@@ -482,7 +556,19 @@ mod tests {
             triangles: vec![[0, 1, 2]],
         };
         assert_eq!(marker_count(&mesh, s), pts.len() as f64);
-        // Points of the triangle on a fine grid of (u, v) ∈ [0, 1]².
+        let worst = farthest_from_markers(&a, &b, &c, &pts);
+        println!("farthest point {:.3} s from a marker", worst / s);
+        assert!(worst <= 0.75 * s, "a point {worst} from every marker");
+    }
+
+    /// The largest distance from a point of triangle `(a, b, c)` (on a fine
+    /// grid of its barycentric coordinates) to the nearest of `pts`.
+    fn farthest_from_markers(
+        a: &Vector<3>,
+        b: &Vector<3>,
+        c: &Vector<3>,
+        pts: &[Vector<3>],
+    ) -> f64 {
         let mut worst: f64 = 0.0;
         for i in 0..=400 {
             for j in 0..=(400 - i) {
@@ -491,6 +577,40 @@ mod tests {
                 worst = worst.max(d);
             }
         }
+        worst
+    }
+
+    /// Half of a square (legs 0.2, spacing 0.01: 200 s², a box face or a
+    /// prism's end cap as two triangles). Its `k²` split has edges at most
+    /// `s` along the hypotenuse, so `k = ⌈0.283/s⌉ = 29` and 841 markers,
+    /// 4.2 per s² where a square grid of side `s` has 1: a prism's caps
+    /// took 51k of its 55k markers, and the frame search, which scans the
+    /// markers near each particle, was 71 % of its step. Cut into strips it
+    /// gets at most twice the square grid's count, areas summing to its
+    /// own, and every point within 0.75 s of a marker.
+    #[test]
+    fn a_right_angled_triangle_is_not_oversampled() {
+        let (a, b, c) = (
+            Vector::<3>::zeros(),
+            Vector::<3>::new(0.2, 0.0, 0.0),
+            Vector::<3>::new(0.0, 0.2, 0.0),
+        );
+        let s = 0.01;
+        let (pts, total) = samples(&a, &b, &c, s);
+        let area = 0.02;
+        println!("{} markers, {:.0} s²", pts.len(), area / (s * s));
+        assert!(
+            pts.len() as f64 <= 2.0 * area / (s * s),
+            "{} markers",
+            pts.len()
+        );
+        assert!((total - area).abs() < 1e-12 * area);
+        let mesh = TriMesh {
+            vertices: vec![a, b, c],
+            triangles: vec![[0, 1, 2]],
+        };
+        assert_eq!(marker_count(&mesh, s), pts.len() as f64);
+        let worst = farthest_from_markers(&a, &b, &c, &pts);
         println!("farthest point {:.3} s from a marker", worst / s);
         assert!(worst <= 0.75 * s, "a point {worst} from every marker");
     }
