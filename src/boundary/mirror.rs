@@ -189,6 +189,8 @@ impl<const D: usize> Frame<'_, D> {
 pub struct FoundFrame<const D: usize> {
     pub planes: [Plane<D>; D],
     pub count: u8,
+    /// The nearest marker, whose plane is the first.
+    pub nearest: usize,
 }
 
 impl<const D: usize> FoundFrame<D> {
@@ -409,6 +411,7 @@ pub fn frame_at<const D: usize>(
         Some(FoundFrame {
             planes,
             count: count as u8,
+            nearest: first,
         })
     })
 }

@@ -50,22 +50,6 @@ pub fn fill_block<const D: usize>(lo: &Vector<D>, hi: &Vector<D>, l0: f64) -> Ve
     out
 }
 
-/// The nearest marker within `reach` (ties to the lower index, so fills are
-/// deterministic), or `None`.
-pub(super) fn nearest_marker<const D: usize>(
-    p: &Vector<D>,
-    grid: &CellGrid<D>,
-    reach: f64,
-) -> Option<usize> {
-    let mut best: Option<(f64, usize)> = None;
-    grid.for_each_within(p, reach, |m, _, d2| {
-        if best.is_none_or(|(b, bm)| d2 < b || (d2 == b && m < bm)) {
-            best = Some((d2, m));
-        }
-    });
-    best.map(|(_, m)| m)
-}
-
 /// Signed distance from the nearest of the solver's mirror planes at `p`
 /// (the nearest marker's, and where walls meet at a corner the other
 /// walls' too: `boundary::frame_at`), or `None` when no marker is within

@@ -69,7 +69,7 @@
 //! particle flagged at the first step in the circle; a horizontal cylinder
 //! holds the circle's particles per column and a sphere its volume.
 
-use super::fill::{fill_block, nearest_marker, wall_clearance};
+use super::fill::{fill_block, wall_clearance};
 use crate::boundary::{frame_at, Sides, WallMarkers};
 use crate::dim::Vector;
 use crate::neighbors::CellGrid;
@@ -129,16 +129,15 @@ fn places<const D: usize>(
     let mut out: Vec<Place<D>> = fill_block(lo, hi, l0)
         .into_par_iter()
         .filter_map(|p| {
-            let m = nearest_marker(&p, grid, reach)?;
-            if !matches!(markers.sides_of(m), Sides::One) {
-                return None;
-            }
             // Every plane of the solver's frame at the lattice point, not
             // only the nearest marker's: where two walls meet (a side and
             // an end cap), which marker is nearest depends on how each
             // wall was sampled, and a point projected onto one wall only
             // would not be on the other's layer.
             let found = frame_at(&p, &p, markers, grid, reach, 1.5 * l0)?;
+            if !matches!(markers.sides_of(found.nearest), Sides::One) {
+                return None;
+            }
             let mut at = p;
             let mut moved = None;
             // A corner is where the point had to move off two walls. A
@@ -146,10 +145,13 @@ fn places<const D: usize>(
             // is aligned with) does not make one: counted, it put every
             // place of a prism's end columns first and gave those columns
             // another layer than the middle ones.
-            let mut moved_along: Vec<Vector<D>> = Vec::with_capacity(2 * D);
+            // At most D planes in each of the two frames.
+            let mut moved_along = [Vector::<D>::zeros(); 6];
+            let mut moves = 0;
             let mut note = |n: &Vector<D>, step: f64| {
                 if step.abs() > CORNER_MOVE * l0 {
-                    moved_along.push(*n);
+                    moved_along[moves] = *n;
+                    moves += 1;
                 }
             };
             for plane in &found.planes[..found.count as usize] {
@@ -175,6 +177,7 @@ fn places<const D: usize>(
                     }
                 }
             }
+            let moved_along = &moved_along[..moves];
             let corner = moved_along.iter().enumerate().any(|(k, a)| {
                 moved_along[k + 1..]
                     .iter()
