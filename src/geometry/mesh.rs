@@ -540,25 +540,35 @@ mod tests {
             Vector::<3>::new(1.0, 0.04, 0.0),
         );
         let s = 0.01;
-        let (pts, total) = samples(&a, &b, &c, s);
         let area = 0.02;
+        let count = sampled_within_bound(&a, &b, &c, s, area);
         let equilateral = area / (0.25 * 3f64.sqrt() * s * s);
-        println!("{} markers, {equilateral:.0} equilateral ones", pts.len());
-        assert!(
-            pts.len() as f64 <= 2.0 * equilateral,
-            "{} markers",
-            pts.len()
-        );
-        assert!(pts.len() as f64 >= area / (s * s), "{} markers", pts.len());
+        println!("{count} markers, {equilateral:.0} equilateral ones");
+        assert!(count as f64 <= 2.0 * equilateral, "{count} markers");
+        assert!(count as f64 >= area / (s * s), "{count} markers");
+    }
+
+    /// The markers of triangle `(a, b, c)` of `area` at spacing `s`: their
+    /// areas sum to the triangle's, `marker_count` counts them, and every
+    /// point of the triangle is within 0.75 s of one. Returns their count.
+    fn sampled_within_bound(
+        a: &Vector<3>,
+        b: &Vector<3>,
+        c: &Vector<3>,
+        s: f64,
+        area: f64,
+    ) -> usize {
+        let (pts, total) = samples(a, b, c, s);
         assert!((total - area).abs() < 1e-12 * area);
         let mesh = TriMesh {
-            vertices: vec![a, b, c],
+            vertices: vec![*a, *b, *c],
             triangles: vec![[0, 1, 2]],
         };
         assert_eq!(marker_count(&mesh, s), pts.len() as f64);
-        let worst = farthest_from_markers(&a, &b, &c, &pts);
+        let worst = farthest_from_markers(a, b, c, &pts);
         println!("farthest point {:.3} s from a marker", worst / s);
         assert!(worst <= 0.75 * s, "a point {worst} from every marker");
+        pts.len()
     }
 
     /// The largest distance from a point of triangle `(a, b, c)` (on a fine
@@ -585,9 +595,10 @@ mod tests {
     /// `s` along the hypotenuse, so `k = ⌈0.283/s⌉ = 29` and 841 markers,
     /// 4.2 per s² where a square grid of side `s` has 1: a prism's caps
     /// took 51k of its 55k markers, and the frame search, which scans the
-    /// markers near each particle, was 71 % of its step. Cut into strips it
-    /// gets at most twice the square grid's count, areas summing to its
-    /// own, and every point within 0.75 s of a marker.
+    /// markers near each particle, was 71 % of its step. In cells along its
+    /// legs it gets at most twice the square grid's count (210), areas
+    /// summing to its own, and every point within 0.75 s of a marker
+    /// (0.745 s; strips across it left a point 0.90 s from every marker).
     #[test]
     fn a_right_angled_triangle_is_not_oversampled() {
         let (a, b, c) = (
@@ -596,23 +607,10 @@ mod tests {
             Vector::<3>::new(0.0, 0.2, 0.0),
         );
         let s = 0.01;
-        let (pts, total) = samples(&a, &b, &c, s);
         let area = 0.02;
-        println!("{} markers, {:.0} s²", pts.len(), area / (s * s));
-        assert!(
-            pts.len() as f64 <= 2.0 * area / (s * s),
-            "{} markers",
-            pts.len()
-        );
-        assert!((total - area).abs() < 1e-12 * area);
-        let mesh = TriMesh {
-            vertices: vec![a, b, c],
-            triangles: vec![[0, 1, 2]],
-        };
-        assert_eq!(marker_count(&mesh, s), pts.len() as f64);
-        let worst = farthest_from_markers(&a, &b, &c, &pts);
-        println!("farthest point {:.3} s from a marker", worst / s);
-        assert!(worst <= 0.75 * s, "a point {worst} from every marker");
+        let count = sampled_within_bound(&a, &b, &c, s, area);
+        println!("{count} markers, {:.0} s²", area / (s * s));
+        assert!(count as f64 <= 2.0 * area / (s * s), "{count} markers");
     }
 
     #[test]
