@@ -10,7 +10,10 @@
 //!   and a/316, i.e. ≈ 2k, 16k, 100k and 200k fluid particles;
 //! - `dam3d`: a 3D dam break built here (column a × a × 2a in a tank
 //!   4a × a × 3a, open top, a = 0.146 m) at spacing a/29 and a/46, i.e.
-//!   ≈ 49k and 195k fluid particles.
+//!   ≈ 49k and 195k fluid particles;
+//! - `prism3d`: `cases3d/hydrostatic_turned_prism.ron` as shipped (3768
+//!   particles in a tank from an STL mesh, 16k wall markers): where the
+//!   frame search over a mesh's markers shows (`search`).
 //!
 //! Each case/size runs in a fresh child process (the binary re-executes
 //! itself with `--child LABEL`), so the peak resident set (`VmHWM` from
@@ -55,7 +58,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{anyhow, bail, Context, Result};
-use mpsbem::case::load::apply_overrides;
+use mpsbem::case::load::{apply_overrides, load_case};
 use mpsbem::case::{parse_case, Setup};
 use mpsbem::dim::{Dim, Dimension};
 use mpsbem::geometry::Generators;
@@ -71,8 +74,10 @@ const A: f64 = 0.146;
 struct Spec {
     label: &'static str,
     dim: usize,
-    /// Spacing a / `k`.
+    /// Spacing a / `k` (the dam breaks).
     k: usize,
+    /// A shipped case run at its own spacing instead of a dam break.
+    shipped: Option<&'static str>,
     /// Timed steps.
     steps: usize,
 }
@@ -87,18 +92,21 @@ const SPECS: &[Spec] = &[
         label: "dam2d-2k",
         dim: 2,
         k: 32,
+        shipped: None,
         steps: 600,
     },
     Spec {
         label: "dam2d-16k",
         dim: 2,
         k: 90,
+        shipped: None,
         steps: 200,
     },
     Spec {
         label: "dam2d-100k",
         dim: 2,
         k: 224,
+        shipped: None,
         steps: 50,
     },
     Spec {
@@ -106,19 +114,29 @@ const SPECS: &[Spec] = &[
         label: "dam2d-200k",
         dim: 2,
         k: 316,
+        shipped: None,
         steps: 25,
     },
     Spec {
         label: "dam3d-50k",
         dim: 3,
         k: 29,
+        shipped: None,
         steps: 25,
     },
     Spec {
         label: "dam3d-200k",
         dim: 3,
         k: 46,
+        shipped: None,
         steps: 25,
+    },
+    Spec {
+        label: "prism3d-4k",
+        dim: 3,
+        k: 0,
+        shipped: Some("cases3d/hydrostatic_turned_prism.ron"),
+        steps: 50,
     },
 ];
 
@@ -165,8 +183,15 @@ fn run_child<const D: usize>(spec: &Spec, steps: usize) -> Result<serde_json::Va
 where
     Dim<D>: Dimension + Generators<D> + mpsbem::bem::BemDimension<D>,
 {
-    let spacing = A / spec.k as f64;
-    let case = if D == 2 {
+    let mut spacing = A / spec.k.max(1) as f64;
+    let mut base_dir = std::path::PathBuf::new();
+    let case = if let Some(file) = spec.shipped {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+        let (case, _) = load_case(&path, &["time.end=10.0".into(), "output.vtk=false".into()])?;
+        spacing = case.spacing.ok_or_else(|| anyhow!("{file} names no spacing"))?;
+        base_dir = path.parent().map(|d| d.to_path_buf()).unwrap_or_default();
+        case
+    } else if D == 2 {
         let text = include_str!("../cases2d/dam_break.ron");
         let case = parse_case(text, "cases2d/dam_break.ron")?;
         apply_overrides(
@@ -181,7 +206,7 @@ where
         parse_case(&case_3d(spacing), "mps_throughput 3D case")?
     };
     let t_setup = Instant::now();
-    let setup = Setup::<D>::from_case(&case)?;
+    let setup = Setup::<D>::from_case_in(&case, &base_dir)?;
     let mut sim = Simulation::new(setup);
     let setup_s = t_setup.elapsed().as_secs_f64();
     let n = sim.state.particles.len();
