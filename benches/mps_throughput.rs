@@ -188,7 +188,9 @@ where
     let case = if let Some(file) = spec.shipped {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
         let (case, _) = load_case(&path, &["time.end=10.0".into(), "output.vtk=false".into()])?;
-        spacing = case.spacing.ok_or_else(|| anyhow!("{file} names no spacing"))?;
+        spacing = case
+            .spacing
+            .ok_or_else(|| anyhow!("{file} names no spacing"))?;
         base_dir = path.parent().map(|d| d.to_path_buf()).unwrap_or_default();
         case
     } else if D == 2 {
