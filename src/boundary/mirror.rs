@@ -347,9 +347,10 @@ pub fn frame_at<const D: usize>(
 ) -> Option<FoundFrame<D>> {
     // One walk of the marker grid: the nearest marker within `reach`
     // (ties broken by marker index, for determinism) and every marker
-    // within `corner_reach` kept for the corner passes below. Walking the
-    // grid once per pass was most of a 3D frame search (and of a 3D run):
-    // the distance loop over a densely sampled wall's markers.
+    // within `corner_reach` kept for the corner passes below, which then
+    // scan that short list instead of the grid again. The scan over the
+    // markers near a particle is the cost of the search (half of a step
+    // of a 3D tank from a mesh), so each is looked at once.
     let mut best: Option<(f64, usize)> = None;
     let (reach2, corner2) = (reach * reach, corner_reach * corner_reach);
     CORNER_CANDIDATES.with_borrow_mut(|candidates| {
